@@ -15,18 +15,15 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import logging
-import os
 import re
 import shutil
-import socket
-import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numba
 import numpy as np
 
+from tailglide.cluster import dask_client
 from tailglide.config.scenario import Deviations, Mission, Scenario
 from tailglide.dynamics import FlightModel
 from tailglide.errors import CampaignError
@@ -165,31 +162,6 @@ def _todo(done: dict, n: int, chunk_size: int) -> list[tuple[int, int]]:
     return ranges
 
 
-@contextlib.contextmanager
-def _cluster(scheduler, workers: int, numba_threads: int | None, connect_timeout_s: float):
-    """A Dask client and the numba threads per task: a new LocalCluster, a scheduler address, or a given Client."""
-    from distributed import Client, LocalCluster
-    from distributed.comm.addressing import get_address_host_port
-
-    if scheduler is None:  # silence_logs also quiets the scheduler and nannies in this process
-        with warnings.catch_warnings(action="ignore", category=UserWarning):  # "port 8787 in use, using another"
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.CRITICAL)
-        with cluster, Client(cluster) as client:
-            yield client, numba_threads or max(1, (os.cpu_count() or 1) // workers)
-    elif isinstance(scheduler, str):
-        try:  # a refused connection fails at once here, not after the client's timeout
-            socket.create_connection(get_address_host_port(scheduler), timeout=connect_timeout_s).close()
-            client = Client(scheduler, timeout=connect_timeout_s)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise CampaignError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc}); allowed: "
-                                "'inprocess', or the address of a running scheduler (tcp://host:port)") from None
-        with client:
-            yield client, numba_threads or 1
-    else:  # a distributed.Client passed from Python
-        yield scheduler, numba_threads or 1
-
-
 def _gather(client, threads: int, flight: Flight, ranges):
     """Submit every chunk; yield ``(start, stop, arrays)`` as they finish, in any order."""
     from distributed import as_completed
@@ -269,7 +241,7 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
         if scheduler == "inprocess" or not ranges:
             chunks = ((a, b, fly_chunk(flight, a, b, numba_threads)) for a, b in ranges)
         else:  # connect, or start the local cluster, before anything is written
-            chunks = _gather(*stack.enter_context(_cluster(scheduler, workers, numba_threads, connect_timeout_s)), flight, ranges)
+            chunks = _gather(*stack.enter_context(dask_client(scheduler, workers, numba_threads, connect_timeout_s)), flight, ranges)
         if out_dir is not None:
             write_manifest("running")
         bar = stack.enter_context(Progress(*Progress.get_default_columns(), MofNCompleteColumn(), TimeElapsedColumn(),
