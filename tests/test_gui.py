@@ -1,6 +1,6 @@
 """The desktop application (tailglide gui), driven offscreen with pytest-qt: forms validated as
 the command line validates, runs in a worker thread giving the command line's numbers, cancel,
-table errors, files."""
+table and surrogate errors, files."""
 
 import os
 from pathlib import Path
@@ -175,11 +175,105 @@ def test_table_file_is_plotted_and_flown(qtbot, window):
     _same_flight(window.result.flight, tailglide.simulate(window.form.scenario))
 
 
-def test_surrogate_source_is_offered_disabled(window):
+@pytest.fixture(scope="module")
+def surrogate_file(tmp_path_factory):
+    """A small real surrogate (8 shapes x 6 conditions of the built-in model, one COBYLA start)."""
+    from tailglide.aero import doe
+    from tailglide.aero.surrogate import KrigingSurrogate
+
+    bounds = doe.DesignBounds(l1_c=(0.8, 1.2), l2_c=(-0.2, 0.2), alpha_deg=(-6, 12), speed_m_s=(40, 80), altitude_m=(0, 600))
+    samples = doe.evaluate(doe.latin_hypercube(bounds, 8, flow_points=6, seed=0))
+    path = tmp_path_factory.mktemp("surrogate") / "s.nc"
+    KrigingSurrogate.fit(samples, n_start=1, cv_folds=0, verbose=False).save(path)
+    return path
+
+
+def _use_surrogate(qtbot, window, path):
+    window.form.editor("aero.source").set_value("surrogate")
+    window.form.editor("aero.surrogate").set_value(str(path))
+    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+
+
+def test_surrogate_file_is_plotted_and_flown(qtbot, window, surrogate_file):
+    """The surrogate's table of the form's shape is plotted with its report; the flight equals
+    tailglide.simulate of the scenario (the command line's resolve_aero builds the same table)."""
+    from tailglide.aero.surrogate import load_surrogate
+
     combo = window.form.editor("aero.source").combo
-    texts = [combo.itemText(i) for i in range(combo.count())]
-    assert texts[:2] == ["builtin", "table"]
-    assert "surrogate" in texts[2] and not combo.model().item(2).isEnabled()
+    assert [combo.itemText(i) for i in range(combo.count())] == ["builtin", "table", "surrogate"]
+    _use_surrogate(qtbot, window, surrogate_file)
+    assert window.form.editor("aero.surrogate").isEnabled() and not window.form.editor("aero.table").isEnabled()
+    assert not window.form.editor("aero.span_model").isEnabled()
+    scenario = window.form.scenario
+    assert scenario is not None and scenario.aero.source == "surrogate" and scenario.surrogate_path() == surrogate_file
+    assert window.aero.has_plot and len(window.aero.figure.axes) == 3  # CL, CD, Cm against alpha
+    model = load_surrogate(surrogate_file)
+    expected = model.table(1.0, 0.0, chord_m=0.2, span_m=0.2, airfoil="0012")
+    np.testing.assert_array_equal(window.aero_preview.table.cl, expected.cl)
+    status = window.form.aero_status.text()
+    assert status.startswith(f"read {surrogate_file}") and model.report() in status
+    assert "48 samples" in status and "bounds: L1 0.8 to 1.2 chords, L2 -0.2 to 0.2 chords" in status
+    assert not window.form.editor("aero.surrogate").error
+    _run(qtbot, window)
+    _same_flight(window.result.flight, tailglide.simulate(scenario))
+
+
+@pytest.mark.parametrize("content", [b"\x89HDF\r\n garbage" + bytes(range(256)), "table"])
+def test_malformed_surrogate_shows_the_loader_message(qtbot, window, tmp_path, content):
+    from tailglide.aero.surrogate import load_surrogate
+    from tailglide.errors import AeroDataError
+
+    bad = tmp_path / "bad.nc"
+    if content == "table":  # a CSV table given as the surrogate
+        bad.write_text((EXAMPLES / "tables" / "baseline_example.csv").read_text())
+    else:
+        bad.write_bytes(content)
+    with pytest.raises(AeroDataError) as exc:
+        load_surrogate(bad)
+    _use_surrogate(qtbot, window, bad)
+    assert window.form.aero_status.text() == str(exc.value)
+    assert window.form.editor("aero.surrogate").error == str(exc.value)
+    assert not window.aero.has_plot and window.aero_preview is None
+    if content == "table":
+        _run(qtbot, window)  # the run fails with the same message, in a message box
+        assert window.result is None and window.message_box.text() == str(exc.value)
+        window.message_box.close()
+
+
+def test_shape_outside_the_surrogate_bounds_is_marked(qtbot, window, surrogate_file):
+    _use_surrogate(qtbot, window, surrogate_file)
+    assert window.aero.has_plot
+    _type(qtbot, window, "shape.l1_c", "1.5")
+    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    message = "l1_c = 1.5 is outside the surrogate's design bounds [0.8, 1.2]; allowed: values inside the bounds (no extrapolation)"
+    assert window.form.aero_status.text() == message
+    assert window.form.editor("aero.surrogate").error == message and window.form.editor("shape.l1_c").error == message
+    assert not window.aero.has_plot
+    _type(qtbot, window, "shape.l1_c", "1.1")
+    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    assert window.aero.has_plot and window.form.aero_status.text().startswith("read ")
+    assert not window.form.editor("aero.surrogate").error and not window.form.editor("shape.l1_c").error
+
+
+def test_surrogate_path_saved_relative_and_reopened(qtbot, window, surrogate_file, tmp_path):
+    """Switching from a table to the surrogate leaves the table out; the saved file names the
+    surrogate relative to itself and opens as the same scenario."""
+    (tmp_path / "models").mkdir()
+    copy = tmp_path / "models" / "tail.nc"
+    copy.write_bytes(surrogate_file.read_bytes())
+    _use_table(qtbot, window, EXAMPLES / "tables" / "baseline_example.csv", cmq=-3.0)
+    _use_surrogate(qtbot, window, copy)
+    scenario = window.form.scenario
+    assert scenario is not None and scenario.aero.table is None and scenario.aero.cmq_per_rad == -3.0
+    path = tmp_path / "saved.toml"
+    assert window.save_scenario(path)
+    assert 'surrogate = "models/tail.nc"' in path.read_text()
+    loaded = load_scenario(path)
+    assert loaded.surrogate_path() == copy
+    assert loaded.model_dump() == {**scenario.model_dump(), "aero": {**scenario.aero.model_dump(), "surrogate": "models/tail.nc"}}
+    assert window.open_scenario(path)
+    assert window.form.scenario == loaded and window.form.editor("aero.surrogate").value() == "models/tail.nc"
+    assert window.form.editor("aero.surrogate").isEnabled()
 
 
 def test_sweep_run_matches_run_study(qtbot, window):

@@ -17,7 +17,7 @@ def test_eq5_hand_worked():
     x = np.vstack([60.0 * t, 30.0 * t - 4.0 * t**2, np.where(t <= 5.0, 50.0 * t, np.nan)])
     h = np.vstack([np.full_like(t, 500.0), np.full_like(t, 400.0), np.where(t <= 5.0, 500.0 - 100.0 * t, np.nan)])
     v = evaluate(t, x, h, stop_time_s=np.array([10.0, 10.0, 5.0]), final_range_m=np.array([600.0, -100.0, 250.0]),
-                 crossing_time_s=10.0, chord_length_m=1000.0)
+                 crossing_time_s=10.0, chord_length_m=1000.0, release_height_m=500.0)
     np.testing.assert_allclose(v.range_m, [600.0, -100.0, 250.0])
     np.testing.assert_allclose(v.height_m, [500.0, 400.0, 0.0])
     assert v.above_ground.tolist() == [True, True, False]
@@ -28,8 +28,20 @@ def test_eq5_hand_worked():
 def test_range_beyond_chord_fails():
     t = np.linspace(0.0, 10.0, 11)
     v = evaluate(t, (120.0 * t)[None], np.full((1, 11), 500.0), stop_time_s=np.array([10.0]),
-                 final_range_m=np.array([1200.0]), crossing_time_s=10.0, chord_length_m=999.7)
+                 final_range_m=np.array([1200.0]), crossing_time_s=10.0, chord_length_m=999.7,
+                 release_height_m=500.0)
     assert not v.inside_chord[0] and v.above_ground[0]
+
+
+def test_climb_above_release_height_fails():
+    """Eq 5's fourth line, 0 <= descent <= H1: ending the crossing 20 m above the 500 m release
+    breaks its lower bound; ending exactly at the release height does not."""
+    t = np.linspace(0.0, 10.0, 11)
+    h = np.vstack([500.0 + 2.0 * t, np.full_like(t, 500.0)])
+    v = evaluate(t, np.vstack([50.0 * t, 50.0 * t]), h, stop_time_s=np.array([10.0, 10.0]),
+                 final_range_m=np.array([500.0, 500.0]), crossing_time_s=10.0, chord_length_m=999.7, release_height_m=500.0)
+    assert v.below_release.tolist() == [False, True]
+    assert v.success.tolist() == [False, True]
 
 
 def test_atomic_write_keeps_old_file_on_failure(tmp_path):

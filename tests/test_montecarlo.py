@@ -81,7 +81,7 @@ def test_output_file_contents(reference, tmp_path):
         assert f[name].dims == ("sample", "time") and f[name].dtype == np.float32 and f[name].attrs["units"]
     for name, (units, _) in PER_SAMPLE.items():
         assert f[name].dims == ("sample",) and f[name].attrs["units"] == units
-    flags = ("reached_ground", "above_ground", "inside_chord", "mission_success")
+    flags = ("reached_ground", "above_ground", "inside_chord", "below_release", "mission_success")
     assert all(f[k].dtype == np.int8 for k in flags) and f["noise_key"].dtype == np.uint64
     assert all(f[k].dtype == np.float64 for k in PER_SAMPLE if k not in flags + ("noise_key",))
     # the drawn inputs are those of (seed, index)
@@ -93,7 +93,7 @@ def test_output_file_contents(reference, tmp_path):
     assert t[0] == 0.0 and t[-1] == pytest.approx(SCENARIO.mission.crossing_time_s)
     np.testing.assert_allclose(np.diff(t)[:-1], 0.2, atol=1e-12)
     np.testing.assert_allclose(f["x"].values[:, -1], f["range_at_crossing_m"].values, rtol=1e-6)
-    np.testing.assert_array_equal(f["mission_success"].values, f["above_ground"].values & f["inside_chord"].values)
+    np.testing.assert_array_equal(f["mission_success"].values, f["above_ground"].values & f["inside_chord"].values & f["below_release"].values)
     a = f.attrs
     assert json.loads(a["scenario_json"])["name"] == "mc_test"
     assert (a["seed"], a["n_samples"], a["chunk_size"]) == (SCENARIO.deviations.seed, N, 100) and a["dt_s"] > 0

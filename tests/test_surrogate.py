@@ -313,3 +313,6 @@ def test_save_load_round_trip(real, tmp_path):
     save_netcdf(raw.drop_vars("theta").assign_attrs(surrogate_format="x"), bad)
     with pytest.raises(AeroDataError, match="not a tailglide-kriging-surrogate"):
         KrigingSurrogate.load(bad)
+    bad.write_text("alpha_deg,CL,CD,Cm\n0,0,0.02,0\n")  # a CSV table named .nc: the message, not h5py's OSError
+    with pytest.raises(AeroDataError, match="not a NetCDF-4 file .*allowed: a tailglide-kriging-surrogate file"):
+        KrigingSurrogate.load(bad)

@@ -62,20 +62,23 @@ def neutral_point_x_m(table: AeroTable, reynolds: float) -> float:
     return float(table.moment_reference_m[0] - table.reference_chord_m * cma / cna)
 
 
-def resolve_aero(scenario: Scenario) -> tuple[AeroTable, float, tuple[float, float]]:
+def resolve_aero(scenario: Scenario, *, use_cache: bool = True) -> tuple[AeroTable, float, tuple[float, float]]:
     """The aerodynamic table (Cm about its reference point, Cm_q about the cg), the neutral point
-    [m] and the centre of gravity (x, z) in the tail frame [m]."""
+    [m] and the centre of gravity (x, z) in the tail frame [m]. ``use_cache`` False: the built-in
+    model's table is neither read from nor written to its caches (a search flies each shape once)."""
     tail = scenario.shape.tail()
     reynolds = release_reynolds(scenario)
     if scenario.aero.source == "builtin":
         from tailglide.aero.builtin import builtin_aero, pitch_damping_per_rad
 
-        aero = builtin_aero(tail, span_model=scenario.aero.span_model)
+        aero = builtin_aero(tail, span_model=scenario.aero.span_model, use_cache=use_cache)
         table = aero.table
         x_np = neutral_point_x_m(table, reynolds)
         cg = _cg(scenario, x_np)
         cmq = scenario.aero.cmq_per_rad if scenario.aero.cmq_per_rad is not None else pitch_damping_per_rad(aero, cg, reynolds)
         return table.with_pitch_damping(cmq), x_np, cg
+    if scenario.aero.source == "surrogate":
+        return _surrogate_aero(scenario, tail, reynolds)
     from tailglide.aero.loader import load_table
 
     path = scenario.table_path()
@@ -90,6 +93,26 @@ def resolve_aero(scenario: Scenario) -> tuple[AeroTable, float, tuple[float, flo
         return table, math.nan, _cg(scenario, math.nan)
     x_np = neutral_point_x_m(table, reynolds)
     return table, x_np, _cg(scenario, x_np)
+
+
+def _surrogate_aero(scenario: Scenario, tail: DuctedTail, reynolds: float) -> tuple[AeroTable, float, tuple[float, float]]:
+    """The table of the scenario's shape from its Kriging surrogate. Pitch damping as for the
+    built-in model (:func:`~tailglide.aero.builtin.pitch_damping_from_slopes`); the elements'
+    lift slopes, which a surrogate of the totals does not give, are recovered from the total
+    normal-force and moment slopes (:func:`~tailglide.aero.builtin.split_lift_slope`)."""
+    from tailglide.aero.builtin import pitch_damping_from_slopes, split_lift_slope
+    from tailglide.aero.surrogate import load_surrogate
+
+    shape = scenario.shape
+    table = load_surrogate(scenario.surrogate_path()).table(shape.l1_c, shape.l2_c, chord_m=shape.chord_m,
+                                                            span_m=shape.span_m, airfoil=shape.airfoil)
+    x_np = neutral_point_x_m(table, reynolds) if scenario.mass.cg_x_m is None else math.nan
+    cg = _cg(scenario, x_np)
+    cmq = scenario.aero.cmq_per_rad
+    if cmq is None:
+        slopes = split_lift_slope(tail, *static_slopes(table, reynolds), float(table.moment_reference_m[0]))
+        cmq = pitch_damping_from_slopes(tail, slopes, cg)
+    return table.with_pitch_damping(cmq), x_np, cg
 
 
 def _cg(scenario: Scenario, neutral_point_x: float) -> tuple[float, float]:
@@ -121,10 +144,10 @@ def release_time_step_s(scenario: Scenario, table: AeroTable, cg_m, iy_kg_m2: fl
     return default_time_step_s(short_period_rad_s(table, cg_m, iy_kg_m2, qbar, release_reynolds(scenario)))
 
 
-def prepare(scenario: Scenario) -> FlightSetup:
-    """Resolve ``scenario`` into a :class:`FlightSetup`."""
+def prepare(scenario: Scenario, *, use_cache: bool = True) -> FlightSetup:
+    """Resolve ``scenario`` into a :class:`FlightSetup` (``use_cache``: see :func:`resolve_aero`)."""
     tail = scenario.shape.tail()
-    table, x_np, cg = resolve_aero(scenario)
+    table, x_np, cg = resolve_aero(scenario, use_cache=use_cache)
     mass = scenario.mass
     iy = mass.iy_kg_m2 if mass.iy_kg_m2 is not None else default_inertia_kg_m2(tail, mass.mass_kg, cg)
     dep = scenario.deployment

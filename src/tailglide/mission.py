@@ -2,7 +2,9 @@
 
 The UAV crosses a defended hemisphere of radius R at altitude H2 and speed V2 in
 T_b = 2 sqrt(R^2 - H2^2) / V2. Released at the zone's edge at height H1, the decoy must, during T_b,
-stay above the ground (descent <= H1) and inside the zone's chord (0 <= range <= 2 sqrt(R^2 - H2^2)).
+stay above the ground (descent <= H1), not end above its release height (0 <= descent at T_b: the
+lower bound of the fourth line of eq 5) and stay inside the zone's chord
+(0 <= range <= 2 sqrt(R^2 - H2^2)).
 """
 
 from __future__ import annotations
@@ -23,11 +25,13 @@ class MissionVerdict:
     above_ground: np.ndarray
     inside_chord: np.ndarray
     """0 <= x <= 2 sqrt(R^2 - H2^2) held throughout the flight up to T_b."""
+    below_release: np.ndarray
+    """Height at T_b not above the release height H1 (descent >= 0)."""
 
     @property
     def success(self) -> np.ndarray:
         """Every constraint of eq 5 holds."""
-        return self.above_ground & self.inside_chord
+        return self.above_ground & self.inside_chord & self.below_release
 
 
 def evaluate(
@@ -39,11 +43,13 @@ def evaluate(
     final_range_m: np.ndarray,
     crossing_time_s: float,
     chord_length_m: float,
+    release_height_m,
 ) -> MissionVerdict:
     """Check eq 5 on trajectories sampled at ``time_s`` (arrays ``(N, n_time)``, NaN after landing).
 
     ``stop_time_s`` and ``final_range_m`` are each flight's end (ground crossing or end time) and
-    the range there. The range and height at T_b are interpolated linearly on the samples, so
+    the range there; ``release_height_m`` is H1 (a number or one per flight). The range and
+    height at T_b are interpolated linearly on the samples, so
     ``time_s`` must cover T_b; a flight that landed before T_b is scored at its ground crossing.
     """
     time_s = np.asarray(time_s, dtype=float)
@@ -59,7 +65,8 @@ def evaluate(
     range_tb = np.where(landed, final_range_m, range_tb)
     height_tb = np.array([_value_at(time_s, hi, crossing_time_s) for hi in h])
     height_tb = np.where(landed, 0.0, height_tb)
-    return MissionVerdict(range_tb, height_tb, ~landed, inside)
+    below = height_tb <= np.asarray(release_height_m, dtype=float) + 1e-9
+    return MissionVerdict(range_tb, height_tb, ~landed, inside, below)
 
 
 def _value_at(time_s: np.ndarray, values: np.ndarray, t: float) -> float:

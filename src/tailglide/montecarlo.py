@@ -47,6 +47,7 @@ PER_SAMPLE = {  # float64, except the 0/1 flags (int8) and noise_key (uint64)
     "uav_distance_at_crossing_m": ("m", "distance to the UAV at T_b (or at the ground crossing)"),
     "alpha_max_deg": ("deg", "largest |angle of attack|"), "reached_ground": ("1", "1 if it hit the ground before the end time"),
     "above_ground": ("1", "1 if above the ground at T_b"), "inside_chord": ("1", "1 if 0 <= range <= zone chord up to T_b"),
+    "below_release": ("1", "1 if not above the release height at T_b"),
     "mission_success": ("1", "1 if every constraint of eq 5 holds"), "k_cl": ("1", "multiplier on CL"),
     "k_cd": ("1", "multiplier on CD"), "k_cm": ("1", "multiplier on Cm"),
     "n_rho": ("1", "density deviate N_rho: rho = rho_N (1 + N_rho sigma_rho(h))"),
@@ -84,7 +85,7 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
     u, w, theta, x, h = (r.states[..., j] for j in (0, 1, 3, 4, 5))
     m, tb = flight.mission, min(flight.mission.crossing_time_s, flight.t_end_s)
     v = evaluate(r.time_s, x, h, stop_time_s=r.stop_time_s, final_range_m=r.final_states[:, 4], crossing_time_s=tb,
-                 chord_length_m=m.chord_length_m)
+                 chord_length_m=m.chord_length_m, release_height_m=flight.initial_state[5])
     inside = inside_hemisphere(x, h, zone_radius_m=m.zone_radius_m, chord_length_m=m.chord_length_m)
     within = r.time_s <= tb + 1e-9
     dist = uav_distance_m(r.time_s[within], x[:, within], h[:, within], uav_altitude_m=m.uav_altitude_m, uav_speed_m_s=m.uav_speed_m_s)
@@ -96,6 +97,7 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
                uav_distance_at_crossing_m=np.hypot(v.range_m - m.uav_speed_m_s * np.minimum(r.stop_time_s, tb), v.height_m - m.uav_altitude_m),
                alpha_max_deg=np.degrees(r.alpha_max_rad), reached_ground=r.status.astype(np.int8),
                above_ground=v.above_ground.astype(np.int8), inside_chord=v.inside_chord.astype(np.int8),
+               below_release=v.below_release.astype(np.int8),
                mission_success=v.success.astype(np.int8), noise_key=dev.noise_keys)
     out.update({k: dev.factors[:, j].copy() for j, k in enumerate(("k_cl", "k_cd", "k_cm", "n_rho"))}, time_s=r.time_s)
     return out

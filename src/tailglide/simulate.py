@@ -87,6 +87,7 @@ def trajectory_dataset(setup: FlightSetup, result: BatchResult, index: int):
         result.time_s, states[None, :, 4], states[None, :, 5],
         stop_time_s=result.stop_time_s[index : index + 1], final_range_m=result.final_states[index : index + 1, 4],
         crossing_time_s=min(mission.crossing_time_s, scenario.t_end_s), chord_length_m=mission.chord_length_m,
+        release_height_m=scenario.deployment.altitude_m,
     )
     ds = xr.Dataset(
         {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in VARIABLES.items()},
@@ -103,6 +104,7 @@ def trajectory_dataset(setup: FlightSetup, result: BatchResult, index: int):
         range_at_crossing_m=float(verdict.range_m[0]), height_at_crossing_m=float(verdict.height_m[0]),
         min_airspeed_m_s=float(finite_speed.min()) if finite_speed.size else math.nan,
         above_ground=int(verdict.above_ground[0]), inside_chord=int(verdict.inside_chord[0]),
+        below_release=int(verdict.below_release[0]),
         mission_success=int(verdict.success[0]),
         stop_time_s=float(result.stop_time_s[index]), reached_ground=int(result.status[index]),
         alpha_max_deg=math.degrees(float(result.alpha_max_rad[index])),

@@ -29,6 +29,7 @@ PROBABILITIES = {
     "mission_success": "every constraint of eq 5",
     "above_ground": "above ground at T_b",
     "inside_chord": "inside zone chord",
+    "below_release": "not above the release height at T_b",
 }
 
 

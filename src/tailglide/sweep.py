@@ -34,7 +34,8 @@ AGREEMENT_TOLERANCE = 0.05  #: a number of ours "agrees" with the paper's within
 PER_CASE = {  # per-flight attributes of trajectory_dataset that become variables over "case"
     "range_at_crossing_m": ("m", "range at the crossing time T_b"), "height_at_crossing_m": ("m", "altitude at T_b"),
     "min_airspeed_m_s": ("m s-1", "minimum airspeed"), "above_ground": ("1", "1 if still above the ground at T_b"),
-    "inside_chord": ("1", "1 if 0 <= range <= zone chord throughout"), "mission_success": ("1", "1 if all of eq 5 holds"),
+    "inside_chord": ("1", "1 if 0 <= range <= zone chord throughout"),
+    "below_release": ("1", "1 if not above the release height at T_b"), "mission_success": ("1", "1 if all of eq 5 holds"),
     "stop_time_s": ("s", "end of the flight (T_b or ground impact)"), "reached_ground": ("1", "1 if it hit the ground"),
     "alpha_max_deg": ("deg", "largest |alpha|"), "scenario_json": ("", "the case's scenario (cg, I_y, Cm_q, step pinned)"),
 }

@@ -144,10 +144,7 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
             force = lift[:, i, None] * lift_dir + drag[:, i, None] * drag_dir
             r = qc[i] / c
             moment[:, i] += r[1] * force[:, 0] - r[0] * force[:, 1]
-        cd_plates = 0.0
-        if span_model == "3d":
-            cf = 0.074 * re ** -0.2  # turbulent flat plate (Prandtl 1/5-power law), Re on the chord
-            cd_plates = 4.0 * tail.side_plate_area_m2() * cf / tail.reference_area_m2
+        cd_plates = side_plate_cd(tail, re) if span_model == "3d" else 0.0
         cl_tot[j] = lift.sum(axis=1)
         cd_tot[j] = drag.sum(axis=1) + cd_plates
         # plate friction acts along the airspeed at the plates' centroid (plate_x, 0)
@@ -158,6 +155,12 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
         moment_reference_m=np.zeros(2), source=f"built-in ({span_model}, NACA {tail.airfoil}, L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy())
+
+
+def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
+    """Skin-friction drag of the two side plates (both faces) on S = b c: turbulent flat plate,
+    Cf = 0.074 Re^-0.2 (Prandtl's 1/5-power law), Re on the chord."""
+    return 4.0 * tail.side_plate_area_m2() * 0.074 * float(reynolds) ** -0.2 / tail.reference_area_m2
 
 
 def pitch_damping_per_rad(aero: BuiltinAero, cg_m, reynolds: float) -> float:
@@ -173,8 +176,12 @@ def pitch_damping_per_rad(aero: BuiltinAero, cg_m, reynolds: float) -> float:
     The change of local airspeed from the elements' heights above the cg is second order and
     neglected.
     """
-    tail = aero.tail
-    c = tail.chord_m
+    return pitch_damping_from_slopes(aero.tail, element_lift_slopes_per_rad(aero, reynolds), cg_m)
+
+
+def element_lift_slopes_per_rad(aero: BuiltinAero, reynolds: float) -> np.ndarray:
+    """Each element's lift slope dC_L,i/dalpha (on S) over +-2 deg around alpha = 0 at
+    ``reynolds`` (log-linear between the table's Reynolds numbers) [1/rad], shape (2,)."""
     alpha = aero.table.alpha_rad
     logre = np.log10(reynolds)
     j = int(np.clip(np.searchsorted(aero.table.log10_reynolds, logre), 1, aero.table.log10_reynolds.size - 1))
@@ -182,7 +189,29 @@ def pitch_damping_per_rad(aero: BuiltinAero, cg_m, reynolds: float) -> float:
     w = float(np.clip(w, 0.0, 1.0))
     cl = (1 - w) * aero.element_cl[j - 1] + w * aero.element_cl[j]  # (n_alpha, 2)
     win = math.radians(2.0)
-    slopes = np.array([(np.interp(win, alpha, cl[:, i]) - np.interp(-win, alpha, cl[:, i])) / (2 * win) for i in range(2)])
+    return np.array([(np.interp(win, alpha, cl[:, i]) - np.interp(-win, alpha, cl[:, i])) / (2 * win) for i in range(2)])
+
+
+def split_lift_slope(tail: DuctedTail, normal_slope_per_rad: float, moment_slope_per_rad: float,
+                     moment_reference_x_m: float = 0.0) -> np.ndarray:
+    """Each element's lift slope [1/rad], shape (2,), from the totals alone: the normal-force
+    slope A = a_1 + a_2 and the moment slope dCm/dalpha about ``moment_reference_x_m``, taking
+    each element's lift at its quarter chord x_i (thin-airfoil theory), so that
+    a_1 x_1 + a_2 x_2 = x_ref A - c dCm/dalpha. Unstaggered (x_1 = x_2): half each, which is all
+    the pitch damping needs then. Each share is clipped to [0, A]."""
+    x = tail.quarter_chord_points_m()[:, 0]
+    total = float(normal_slope_per_rad)
+    if abs(x[0] - x[1]) < 1e-6 * tail.chord_m:
+        return np.full(2, 0.5 * total)
+    first = (moment_reference_x_m * total - tail.chord_m * float(moment_slope_per_rad) - total * x[1]) / (x[0] - x[1])
+    first = float(np.clip(first, min(0.0, total), max(0.0, total)))
+    return np.array([first, total - first])
+
+
+def pitch_damping_from_slopes(tail: DuctedTail, slopes_per_rad, cg_m) -> float:
+    """Cm_q about the cg of :func:`pitch_damping_per_rad` from the elements' lift slopes [1/rad]."""
+    slopes = np.asarray(slopes_per_rad, dtype=float)
+    c = tail.chord_m
     x_cg = float(cg_m[0])
     d14 = tail.quarter_chord_points_m()[:, 0] - x_cg
     d34 = d14 + 0.5 * c

@@ -45,6 +45,7 @@ fixed, SMT >= 2.9.1), which gives back the same model from any later SMT that ke
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
@@ -231,7 +232,11 @@ class KrigingSurrogate:
         """Read a file of :meth:`save` and refit with its hyper-parameters fixed."""
         from tailglide.io import load_netcdf
 
-        ds = load_netcdf(path)
+        try:
+            ds = load_netcdf(path)
+        except (OSError, ValueError) as exc:  # not NetCDF-4 / HDF5 at all (a CSV, a truncated file)
+            raise AeroDataError(f"{path}: not a NetCDF-4 file ({exc}); allowed: a {FILE_FORMAT} file written by "
+                                "'tailglide surrogate' or KrigingSurrogate.save") from None
         if ds.attrs.get("surrogate_format") != FILE_FORMAT or int(ds.attrs.get("surrogate_format_version", 0)) > FILE_VERSION:
             raise AeroDataError(f"{path}: not a {FILE_FORMAT} file of version <= {FILE_VERSION}")
         cv = CrossValidation(**json.loads(ds.attrs["surrogate_cv"])) if ds.attrs.get("surrogate_cv") else None
@@ -266,6 +271,25 @@ class KrigingSurrogate:
                 _tail(self.airfoil, self.chord_m, self.span_m, l1, l2).check_clearance()
             except ValueError as exc:
                 raise AeroDataError(f"{exc}: no aerodynamic data for this shape") from None
+
+
+def load_surrogate(path) -> KrigingSurrogate:
+    """:meth:`KrigingSurrogate.load` of ``path``, kept in memory while the file is unchanged (a
+    load refits the models, seconds for a thousand samples; an optimisation asks for it per shape)."""
+    from pathlib import Path
+
+    path = Path(path).resolve()
+    try:
+        stat = path.stat()
+    except OSError:
+        raise AeroDataError(f"surrogate file {path}: not found; allowed: a file written by 'tailglide surrogate' "
+                            "or KrigingSurrogate.save") from None
+    return _load_cached(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=4)
+def _load_cached(path: str, mtime_ns: int, size: int) -> KrigingSurrogate:
+    return KrigingSurrogate.load(path)
 
 
 def _train(x: np.ndarray, y: np.ndarray, options: dict, theta):

@@ -3,7 +3,7 @@
 The scenario's sections are flat tables of numbers, strings and booleans (``[deviations]`` has
 one level of sub-tables), so a small serializer suffices. Keys whose value is None are left out:
 every optional key defaults to None, so the file loads back to an equal :class:`Scenario`. The
-table path is written relative to the new file's directory when it can be, so the saved file
+table and surrogate paths are written relative to the new file's directory when it can be, so the saved file
 points at the same table.
 """
 
@@ -58,21 +58,20 @@ def _table(lines: list[str], path: list[str], data: dict) -> None:
         _table(lines, [*path, k], v)
 
 
-def scenario_to_toml(scenario: Scenario, *, table_path: str | None = None) -> str:
-    """TOML text of ``scenario`` (``table_path``, if given, replaces ``aero.table``)."""
+def scenario_to_toml(scenario: Scenario, *, directory: str | Path | None = None) -> str:
+    """TOML text of ``scenario``; with ``directory``, the file paths of ``[aero]`` (table,
+    surrogate) are written as seen from it (relative when possible, else absolute)."""
     data = scenario.model_dump(mode="python")
-    if table_path is not None:
-        data["aero"]["table"] = table_path
+    if directory is not None:
+        for key, path in (("table", scenario.table_path()), ("surrogate", scenario.surrogate_path())):
+            if path is not None:
+                data["aero"][key] = _relative(path, directory)
     lines = ["# tailglide scenario"]
     _table(lines, [], data)
     return "\n".join(lines) + "\n"
 
 
-def relative_table_path(scenario: Scenario, directory: str | Path) -> str | None:
-    """``aero.table`` as seen from ``directory``: relative when possible, else absolute."""
-    path = scenario.table_path()
-    if path is None:
-        return None
+def _relative(path: Path, directory: str | Path) -> str:
     absolute = Path(os.path.abspath(path))
     try:
         return Path(os.path.relpath(absolute, os.path.abspath(directory))).as_posix()
@@ -86,5 +85,5 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     from tailglide.io import write_atomic
 
     path = Path(path)
-    text = scenario_to_toml(scenario, table_path=relative_table_path(scenario, path.resolve().parent))
+    text = scenario_to_toml(scenario, directory=path.resolve().parent)
     return write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -13,6 +13,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from tailglide.config.optimization import Optimization
 from tailglide.geometry import DuctedTail, Naca4
 
 _MODEL = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
@@ -67,12 +68,15 @@ class Aero(BaseModel):
     """[aero]: where the aerodynamic coefficients come from."""
 
     model_config = _MODEL
-    source: Literal["builtin", "table"] = "builtin"
+    source: Literal["builtin", "table", "surrogate"] = "builtin"
     span_model: Literal["3d", "2d"] = "3d"
     """Built-in model only: "3d" for the finite duct with side plates (vortex lattice), "2d" for
     sections per unit span (quasi two-dimensional)."""
     table: str | None = None
     """Table file (CSV or NetCDF) for ``source = "table"``, relative to the scenario file."""
+    surrogate: str | None = None
+    """Kriging surrogate file (NetCDF, from ``tailglide surrogate``) for ``source = "surrogate"``,
+    relative to the scenario file; it gives the table of the scenario's [shape]."""
     cmq_per_rad: float | None = None
     """Pitch damping dCm/d(q c/2V) about the centre of gravity; required for tables without it."""
     moment_reference_x_m: float = 0.0
@@ -80,11 +84,14 @@ class Aero(BaseModel):
     """Point about which a table's Cm is given (tail frame) [m]."""
 
     @model_validator(mode="after")
-    def _table_needs_file(self) -> "Aero":
-        if self.source == "table" and not self.table:
-            raise ValueError("source = 'table' needs the key 'table' (a CSV or NetCDF file path)")
-        if self.source == "builtin" and self.table:
-            raise ValueError("table is given but source = 'builtin'; set source = 'table' to fly the file")
+    def _source_needs_file(self) -> "Aero":
+        files = {"table": self.table, "surrogate": self.surrogate}
+        what = {"table": "a CSV or NetCDF table", "surrogate": "a surrogate file written by 'tailglide surrogate'"}
+        if self.source in files and not files[self.source]:
+            raise ValueError(f"source = '{self.source}' needs the key '{self.source}' ({what[self.source]} path)")
+        for key, value in files.items():
+            if value and key != self.source:
+                raise ValueError(f"{key} is given but source = '{self.source}'; set source = '{key}' to use the file")
         return self
 
 
@@ -214,6 +221,7 @@ class Scenario(BaseModel):
     solver: Solver = Solver()
     environment: Environment = Environment()
     deviations: Deviations = Deviations()
+    optimize: Optimization = Optimization()
     base_dir: str = Field(default=".", exclude=True)
     """Directory that relative paths in the scenario are taken from (the scenario file's)."""
 
@@ -224,9 +232,16 @@ class Scenario(BaseModel):
 
     def table_path(self) -> Path | None:
         """Absolute path of the aerodynamic table, if any."""
-        if self.aero.table is None:
+        return self._path(self.aero.table)
+
+    def surrogate_path(self) -> Path | None:
+        """Absolute path of the surrogate file, if any."""
+        return self._path(self.aero.surrogate)
+
+    def _path(self, name: str | None) -> Path | None:
+        if name is None:
             return None
-        path = Path(self.aero.table)
+        path = Path(name)
         return path if path.is_absolute() else Path(self.base_dir) / path
 
     def replace(self, **sections) -> "Scenario":

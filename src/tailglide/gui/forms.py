@@ -14,7 +14,7 @@ from tailglide.config import Scenario, scenario_from_dict
 from tailglide.config.scenario import Aero, Deployment, Deviations, Environment, Mass, Mission, Shape, Solver
 from tailglide.errors import ScenarioError
 from tailglide.gui.fields import field_specs
-from tailglide.gui.widgets import ChoiceEditor, FieldEditor, PathEditor, editor_for
+from tailglide.gui.widgets import FieldEditor, PathEditor, SurrogatePathEditor, editor_for
 
 #: Form pages: (tab title, ((section key, group title, model), ...)).
 PAGES = (
@@ -27,8 +27,8 @@ PAGES = (
 #: Words of a message that name a field without its key.
 ALIASES = {"L1": "l1_c", "L2": "l2_c"}
 ERROR_COLOUR = "#c0392b"
-SURROGATE_TIP = ("A saved surrogate model: not available yet (this version of tailglide has no surrogate "
-                 "module, and the scenario's [aero] source allows only 'builtin' or 'table').")
+#: [aero] keys naming a file, each used by the source of the same name only.
+AERO_FILES = ("table", "surrogate")
 
 
 class SectionForm(QGroupBox):
@@ -100,7 +100,7 @@ class ScenarioForm(QWidget):
             page = QWidget()
             box = QVBoxLayout(page)
             for key, group_title, model in sections:
-                custom = {"table": PathEditor} if key == "aero" else None
+                custom = {"table": PathEditor, "surrogate": SurrogatePathEditor} if key == "aero" else None
                 self.sections[key] = SectionForm(group_title, model, key, custom)
                 box.addWidget(self.sections[key])
                 self._page_of[key] = self.tabs.count()
@@ -120,7 +120,7 @@ class ScenarioForm(QWidget):
         self.status.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.status.setMinimumHeight(36)
         layout.addWidget(self.status)
-        self._setup_aero()
+        self.editor("aero.source").changed.connect(self._aero_enabled)
         for key, editor in self.editors().items():
             editor.changed.connect(lambda key=key: self._edited(key))
         self.set_scenario(Scenario(name="paper_baseline"))
@@ -136,22 +136,22 @@ class ScenarioForm(QWidget):
         """The editor of a dotted key, e.g. ``"shape.l1_c"``."""
         return self.editors()[key]
 
-    def _setup_aero(self) -> None:
-        source = self.editor("aero.source")
-        assert isinstance(source, ChoiceEditor)
-        if "surrogate" not in source.spec.choices:
-            source.add_disabled("surrogate (not available yet)", SURROGATE_TIP)
-        source.changed.connect(self._aero_enabled)
-
     def _aero_enabled(self) -> None:
-        table = self.editor("aero.source").value() == "table"
-        self.editor("aero.span_model").setEnabled(not table)
+        source = self.editor("aero.source").value()
+        self.editor("aero.span_model").setEnabled(source == "builtin")
+        self.editor("aero.surrogate").setEnabled(source == "surrogate")
         for key in ("aero.table", "aero.moment_reference_x_m", "aero.moment_reference_z_m"):
-            self.editor(key).setEnabled(table)
+            self.editor(key).setEnabled(source == "table")
 
     # -- the scenario ----------------------------------------------------------------------------
     def data(self) -> dict:
-        return {"name": self.name.value(), **{key: form.data() for key, form in self.sections.items()}}
+        """The scenario's keys; the file of a source not chosen (its field disabled) is left out,
+        so switching the source does not leave a file the scenario refuses."""
+        data = {"name": self.name.value(), **{key: form.data() for key, form in self.sections.items()}}
+        for key in AERO_FILES:
+            if data["aero"]["source"] != key:
+                data["aero"][key] = None
+        return data
 
     def set_scenario(self, scenario: Scenario, *, source: str | None = None) -> None:
         """Show ``scenario`` (its ``base_dir`` becomes the form's)."""
@@ -164,7 +164,8 @@ class ScenarioForm(QWidget):
         finally:
             self._loading = False
         self.base_dir = scenario.base_dir
-        self.editor("aero.table").start_dir = scenario.base_dir
+        for key in AERO_FILES:
+            self.editor(f"aero.{key}").start_dir = scenario.base_dir
         if source is not None:
             self.source = source
         self._last_edited.clear()
@@ -179,10 +180,13 @@ class ScenarioForm(QWidget):
 
     def set_external_error(self, key: str, message: str | None) -> None:
         """Mark ``key`` with a message that is not the scenario validation's (e.g. the table loader's)."""
-        if message:
-            self._external[key] = message
-        else:
+        self.set_external_errors({key: message} if message else {}, [key])
+
+    def set_external_errors(self, messages: dict[str, str], keys) -> None:
+        """Replace the outside messages of ``keys`` by ``messages`` (key -> message), marked at once."""
+        for key in keys:
             self._external.pop(key, None)
+        self._external.update({key: message for key, message in messages.items() if message})
         self._mark(self.errors)
 
     def validate(self) -> Scenario | None:

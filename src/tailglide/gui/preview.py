@@ -1,5 +1,6 @@
 """The aerodynamic data a scenario would fly, read or built in the background while the user
-edits: the built-in model's table, or the table file through the same loader as a flight."""
+edits: the built-in model's table, the table file through the same loader as a flight, or the
+table a saved Kriging surrogate gives for the scenario's shape."""
 
 from __future__ import annotations
 
@@ -9,7 +10,13 @@ from PySide6.QtCore import QObject, QTimer, Signal
 
 from tailglide.config.scenario import Scenario
 from tailglide.errors import TableError
+from tailglide.gui.fields import unit_of
 from tailglide.gui.worker import RunThread
+
+#: The form field of each source's file: where its reader's messages are shown.
+FILE_KEYS = {"table": "aero.table", "surrogate": "aero.surrogate"}
+#: Short names of a surrogate's design variables (bounds in the summary).
+BOUND_NAMES = {"l1_c": "L1", "l2_c": "L2", "alpha_deg": "alpha", "speed_m_s": "V", "altitude_m": "H"}
 
 
 @dataclass(frozen=True)
@@ -19,12 +26,19 @@ class AeroPreview:
     label: str
     summary: str
     warning: str = ""  # e.g. the loader's message that the file has no Cm_q (the run needs it)
+    key: str = ""  # the form field the warning belongs to ("" for the built-in model)
+
+
+def file_key(scenario: Scenario) -> str:
+    """The field of the scenario's aerodynamic file ("" for the built-in model)."""
+    return FILE_KEYS.get(scenario.aero.source, "")
 
 
 def aero_key(scenario: Scenario) -> tuple:
     """What the preview depends on: a new preview only when this changes."""
     return (scenario.shape, scenario.aero, scenario.deployment.altitude_m, scenario.deployment.speed_m_s,
-            str(scenario.table_path()) if scenario.table_path() else None)
+            str(scenario.table_path()) if scenario.table_path() else None,
+            str(scenario.surrogate_path()) if scenario.surrogate_path() else None)
 
 
 def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPreview:
@@ -33,6 +47,7 @@ def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPrevi
     A table file is read by :func:`tailglide.aero.loader.load_table` with the scenario's reference
     values; when only Cm_q is missing (a CSV file carries none), the file is read again with a
     Cm_q of 0 (display only) so its coefficients can be shown, and the loader's message is the warning.
+    A surrogate gives the table of the scenario's shape as in a flight (:func:`surrogate_preview`).
     """
     from tailglide.flight import release_reynolds
 
@@ -44,6 +59,8 @@ def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPrevi
         table = builtin_aero(tail, span_model=aero.span_model).table
         return AeroPreview(table, reynolds, f"built-in {aero.span_model}", f"built-in model ({aero.span_model}), "
                            f"alpha {_range(table)}; plotted at the release Re = {reynolds:.3g}")
+    if aero.source == "surrogate":
+        return surrogate_preview(scenario, reynolds)
     from tailglide.aero.loader import load_table
 
     path = scenario.table_path()
@@ -58,7 +75,38 @@ def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPrevi
         table = load_table(path, cmq_per_rad=0.0, **refs)  # raises the loader's message if the file itself is bad
         warning = f"{exc} (set Cm_q in this form)"
     grid = "one Reynolds number" if table.log10_reynolds.size == 1 else f"{table.log10_reynolds.size} Reynolds numbers"
-    return AeroPreview(table, reynolds, path.name, f"read {path}: alpha {_range(table)}, {grid}", warning)
+    return AeroPreview(table, reynolds, path.name, f"read {path}: alpha {_range(table)}, {grid}", warning, FILE_KEYS["table"])
+
+
+def surrogate_preview(scenario: Scenario, reynolds: float) -> AeroPreview:
+    """The table of the scenario's shape from its surrogate file, read by
+    :func:`tailglide.aero.surrogate.load_surrogate` and built by ``KrigingSurrogate.table`` as
+    :func:`tailglide.flight.resolve_aero` builds it; the summary is the surrogate's report
+    (samples, cross-validated errors) and its design bounds. A file that is not a surrogate, or a
+    shape outside the bounds, raises the module's :class:`~tailglide.errors.AeroDataError`."""
+    from tailglide.aero.surrogate import load_surrogate
+
+    shape, path = scenario.shape, scenario.surrogate_path()
+    model = load_surrogate(path)
+    table = model.table(shape.l1_c, shape.l2_c, chord_m=shape.chord_m, span_m=shape.span_m, airfoil=shape.airfoil)
+    re_lo, re_hi = 10.0 ** table.log10_reynolds[0], 10.0 ** table.log10_reynolds[-1]
+    outside = "" if re_lo * (1 - 1e-9) <= reynolds <= re_hi * (1 + 1e-9) else \
+        " (outside the surrogate's range: a flight takes the nearest end)"
+    summary = (f"read {path}: table of L1 = {shape.l1_c:g} c, L2 = {shape.l2_c:g} c, alpha {_range(table)}, "
+               f"Re {re_lo:.3g} to {re_hi:.3g}; plotted at the release Re = {reynolds:.3g}{outside}\n"
+               f"{model.report()}\n"
+               f"bounds: {bounds_text(model.bounds)}; trained for NACA {model.airfoil}, b / c = {model.span_m / model.chord_m:g}")
+    return AeroPreview(table, reynolds, f"surrogate {path.name}", summary, key=FILE_KEYS["surrogate"])
+
+
+def bounds_text(bounds) -> str:
+    """A surrogate's design bounds in words, e.g. "L1 0.8 to 1.2 chords, ..., H 0 to 600 m"."""
+    parts = []
+    for name, short in BOUND_NAMES.items():
+        lo, hi = getattr(bounds, name)
+        values = f"= {lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
+        parts.append(f"{short} {values} {unit_of(name)}".rstrip())
+    return ", ".join(parts)
 
 
 def _range(table) -> str:
@@ -69,10 +117,11 @@ def _range(table) -> str:
 
 
 class AeroPreviewer(QObject):
-    """Debounced background previews: ``ready(AeroPreview)`` or ``failed(message)``."""
+    """Debounced background previews: ``ready(AeroPreview)`` or ``failed(message, key)`` (``key``:
+    the form field of the file that could not be used, "" for the built-in model)."""
 
     ready = Signal(object)
-    failed = Signal(str)
+    failed = Signal(str, str)
     DELAY_MS = 250
 
     def __init__(self, parent=None):
@@ -105,7 +154,8 @@ class AeroPreviewer(QObject):
             return
         thread = RunThread(lambda progress, cancelled: aero_preview(scenario), self)
         thread.succeeded.connect(self.ready.emit)
-        thread.failed.connect(lambda message, details: self.failed.emit(message))
+        key = file_key(scenario)
+        thread.failed.connect(lambda message, details: self.failed.emit(message, key))
         thread.finished.connect(lambda: self._release(thread))
         self.thread = thread
         thread.start()

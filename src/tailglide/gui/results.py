@@ -16,7 +16,7 @@ GOOD, BAD, DIM = "#1e8449", "#c0392b", "#7f8c8d"
 ROWS = {
     "crossing_time": "crossing time T_b", "range": "range at T_b", "altitude": "altitude at T_b",
     "min_speed": "minimum speed", "above_ground": "above ground", "inside_chord": "inside zone chord",
-    "success": "constraints met", "probability": "probability of success",
+    "below_release": "not above release height", "success": "constraints met", "probability": "probability of success",
 }
 
 
@@ -87,6 +87,7 @@ class VerdictPanel(QGroupBox):
         self._set("min_speed", f"{values['min_airspeed_m_s']:.2f} m/s")
         self._set("above_ground", *_yes(values["above_ground"]))
         self._set("inside_chord", *_yes(values["inside_chord"]))
+        self._set("below_release", *_yes(values["below_release"]))
         self._set("success", *_yes(values["mission_success"]))
         self._set("probability", "— (Monte Carlo only)", DIM)
         lo, hi = values.get("table_alpha_range_deg", (-math.inf, math.inf))
@@ -104,7 +105,8 @@ class VerdictPanel(QGroupBox):
             e = q[name]
             self._set(key, f"{e['mean']:.1f} ± {e['std']:.1f} {unit}   (p5 {e['p5']:.1f}, p95 {e['p95']:.1f})")
         self._set("min_speed", "—", DIM)
-        for key, name in (("above_ground", "above_ground"), ("inside_chord", "inside_chord"), ("success", "mission_success")):
+        for key, name in (("above_ground", "above_ground"), ("inside_chord", "inside_chord"), ("below_release", "below_release"),
+                          ("success", "mission_success")):
             self._set(key, f"P = {p[name]['probability']:.4f}", GOOD if p[name]["probability"] >= 0.5 else BAD)
         self._set("probability", *_probability(p["mission_success"]))
         self.note.setText("")

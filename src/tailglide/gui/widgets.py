@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 from PySide6.QtCore import QLocale, QRegularExpression, Signal
-from PySide6.QtGui import QColor, QPalette, QRegularExpressionValidator, QStandardItemModel, QValidator
+from PySide6.QtGui import QColor, QPalette, QRegularExpressionValidator, QValidator
 from PySide6.QtWidgets import (
     QAbstractSpinBox, QCheckBox, QComboBox, QDoubleSpinBox, QFileDialog, QHBoxLayout, QLineEdit, QPushButton, QSizePolicy, QWidget,
 )
@@ -155,14 +155,6 @@ class ChoiceEditor(FieldEditor):
         self._layout.addWidget(self.combo)
         self.combo.currentIndexChanged.connect(lambda _: self.changed.emit())
 
-    def add_disabled(self, text: str, tooltip: str) -> None:
-        """An entry shown but not selectable (a source that is not available yet)."""
-        self.combo.addItem(text)
-        item = self.combo.model().item(self.combo.count() - 1) if isinstance(self.combo.model(), QStandardItemModel) else None
-        if item is not None:
-            item.setEnabled(False)
-            item.setToolTip(tooltip)
-
     def value(self):
         return self.combo.currentText()
 
@@ -218,19 +210,29 @@ class PathEditor(TextEditor):
     """A file name with a Browse button (the aerodynamic table)."""
 
     FILTER = "Aerodynamic tables (*.csv *.nc *.nc4 *.h5);;All files (*)"
+    TITLE = "Aerodynamic table"
+    PLACEHOLDER = "CSV or NetCDF file"
 
     def __init__(self, spec: FieldSpec, parent=None):
         super().__init__(spec, parent)
-        self.edit.setPlaceholderText("CSV or NetCDF file")
+        self.edit.setPlaceholderText(self.PLACEHOLDER)
         self.browse = QPushButton("Browse…")
         self._layout.addWidget(self.browse)
         self.browse.clicked.connect(self.choose)
         self.start_dir = "."
 
     def choose(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Aerodynamic table", self.start_dir, self.FILTER)
+        path, _ = QFileDialog.getOpenFileName(self, self.TITLE, self.start_dir, self.FILTER)
         if path:
             self.set_value(path)
+
+
+class SurrogatePathEditor(PathEditor):
+    """A Kriging surrogate file (``KrigingSurrogate.save``, ``tailglide surrogate``) with a Browse button."""
+
+    FILTER = "Kriging surrogates (*.nc);;All files (*)"
+    TITLE = "Kriging surrogate"
+    PLACEHOLDER = "NetCDF file of a saved surrogate"
 
 
 EDITORS = {"float": FloatEditor, "choice": ChoiceEditor, "str": TextEditor, "int": IntEditor, "bool": BoolEditor}

@@ -3,6 +3,7 @@ verdict and result tables on the right. Files: scenario TOML, results (NetCDF, C
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from PySide6.QtCore import Qt
@@ -20,6 +21,8 @@ from tailglide.gui.runs import RunResult
 from tailglide.gui.worker import RunThread
 
 SCENARIO_FILTER = "Scenario (*.toml);;All files (*)"
+#: Fields the aerodynamic preview may mark: the files, and the shape keys a surrogate's message names.
+PREVIEW_KEYS = ("aero.table", "aero.surrogate", "shape.l1_c", "shape.l2_c", "shape.airfoil")
 
 
 class MainWindow(QMainWindow):
@@ -27,6 +30,7 @@ class MainWindow(QMainWindow):
         super().__init__(parent)
         self.path: Path | None = None
         self.result: RunResult | None = None
+        self.aero_preview = None  # the AeroPreview shown (None after a failed one)
         self.thread: RunThread | None = None
         self.message_box: QMessageBox | None = None
         self.form = ScenarioForm()
@@ -156,16 +160,26 @@ class MainWindow(QMainWindow):
     def _show_aero(self, preview) -> None:
         from tailglide.plots import coefficient_figure
 
+        self.aero_preview = preview
         self.aero.plot(coefficient_figure, preview.table, [preview.label], reynolds=preview.reynolds)
-        self.form.set_external_error("aero.table", preview.warning or None)
+        self._mark_preview(preview.key, preview.warning)
         self.form.aero_status.setStyleSheet("color: #b9770e;" if preview.warning else "color: #555;")
         self.form.aero_status.setText(preview.summary + (f"\n{preview.warning}" if preview.warning else ""))
 
-    def _aero_failed(self, message: str) -> None:
+    def _aero_failed(self, message: str, key: str) -> None:
+        self.aero_preview = None
         self.aero.show_message(message, colour="#c0392b")
-        self.form.set_external_error("aero.table", message)
+        self._mark_preview(key, message)
         self.form.aero_status.setStyleSheet("color: #c0392b;")
         self.form.aero_status.setText(message)
+
+    def _mark_preview(self, key: str, message: str) -> None:
+        """Show the preview's message at the file's field, and at the shape's field it names (a
+        surrogate's "l1_c = 1.5 is outside the surrogate's design bounds ..."); clear the others."""
+        marks = {key: message} if key and message else {}
+        if marks and key == "aero.surrogate" and (named := re.match(r"(l1_c|l2_c|airfoil) = ", message)):
+            marks[f"shape.{named[1]}"] = message
+        self.form.set_external_errors(marks, PREVIEW_KEYS)
 
     # -- running ---------------------------------------------------------------------------------
     def running(self) -> bool:
