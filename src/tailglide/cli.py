@@ -1,4 +1,4 @@
-"""Command line: ``tailglide simulate | sweep | aero``.
+"""Command line: ``tailglide simulate | sweep | aero | montecarlo | optimize | surrogate | cfd | gui``.
 
 User errors (bad scenario, bad table) print one clear message and exit with code 2, never a
 traceback.
@@ -77,6 +77,7 @@ def _summary(sc, a) -> str:
         f"minimum speed       {a['min_airspeed_m_s']:.2f} m/s",
         f"above ground        {yes[a['above_ground']]}",
         f"inside zone chord   {yes[a['inside_chord']]}",
+        f"below release at T_b {yes[a['below_release']]}",
         f"largest |alpha|     {a['alpha_max_deg']:.2f} deg",
     ]
     lo, hi = a["table_alpha_range_deg"]
@@ -294,7 +295,15 @@ def _add_cfd() -> None:
     app.add_typer(cfd_app, name="cfd", help="2-D RANS polars with OpenFOAM (gmsh meshes): run, mesh, mesh-study, fields.")
 
 
+def _add_optimize() -> None:
+    from tailglide.optimize.cli_commands import optimize_command, surrogate_command
+
+    app.command("optimize")(_user_errors(optimize_command))
+    app.command("surrogate")(_user_errors(surrogate_command))
+
+
 _add_cfd()
+_add_optimize()
 
 
 def main() -> None:  # pragma: no cover - console entry point

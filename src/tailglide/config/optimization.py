@@ -58,6 +58,11 @@ class Optimization(BaseModel):
     shapes (Latin hypercube, ``surrogate_flow_points`` conditions each) and search on it, as the
     paper does; the result is re-flown with the [aero] source itself. 0: fly [aero] directly."""
     surrogate_flow_points: Annotated[int, Field(ge=1, le=100)] = 8
+    infill_rounds: Annotated[int, Field(ge=0, le=50)] = 4
+    """Surrogate searches: at most this many refinements of the surrogate at the search's best
+    shapes while the re-flown range differs from the surrogate's by more than ``infill_tolerance``."""
+    infill_tolerance: Annotated[float, Field(gt=0, le=1)] = 0.005
+    """Relative difference of the objective, surrogate against re-flown, that ends the refinement."""
 
     @model_validator(mode="after")
     def _bounds(self) -> "Optimization":
