@@ -6,7 +6,9 @@ Writes ``baseline.png`` (the six-panel trajectory of the paper's baseline), ``sp
 (CL, CD, Cm against alpha for the 3-D and 2-D built-in modes, baseline and the paper's optimised
 shape), ``sweep_posture.png`` and ``sweep_speed4.png`` (the deployment study, as ``tailglide
 sweep`` draws them) and prints the paper's CFD check point beside both modes and the deployment
-study's comparison with the paper, as Markdown tables.
+study's comparison with the paper, as Markdown tables. With ``--optimization`` it also runs
+``examples/paper_optimization.toml`` (about 2-3 minutes) and writes ``optimize_range_map.png``,
+``optimize_trajectory.png``, ``optimize_coefficients.png`` and prints the Table 3 analogue.
 """
 
 from __future__ import annotations
@@ -17,7 +19,6 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import numpy as np
 
 import tailglide
 from tailglide.aero.builtin import builtin_aero
@@ -30,7 +31,11 @@ from tailglide.plots import coefficient_figure, trajectory_figure
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--out", type=Path, default=Path("docs"))
-    out = parser.parse_args().out
+    parser.add_argument("--optimization", action="store_true", help="also run examples/paper_optimization.toml")
+    args = parser.parse_args()
+    out = args.out
+    if args.optimization:
+        optimization_figures(out)
 
     scenario = tailglide.load_scenario(Path(__file__).parents[1] / "examples" / "paper_baseline.toml")
     ds = tailglide.simulate(scenario)
@@ -70,6 +75,20 @@ def main() -> None:
             shutil.copyfile(Path(tmp) / name / "figure.png", out / f"sweep_{name}.png")
     print()
     print(sweep.comparison_markdown(results, scenario))
+
+
+def optimization_figures(out: Path) -> None:
+    from tailglide.optimize.cli_commands import summary_markdown, write_figures
+    from tailglide.optimize.run import run_optimization
+
+    scenario = tailglide.load_scenario(Path(__file__).parents[1] / "examples" / "paper_optimization.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = run_optimization(scenario, out_dir=tmp, progress=True)
+        write_figures(scenario, summary, Path(tmp))
+        for name, target in (("range_map", "optimize_range_map"), ("trajectory_before_after", "optimize_trajectory"),
+                             ("coefficients_before_after", "optimize_coefficients")):
+            shutil.copyfile(Path(tmp) / f"{name}.png", out / f"{target}.png")
+    print(summary_markdown(summary))
 
 
 if __name__ == "__main__":

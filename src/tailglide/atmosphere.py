@@ -11,6 +11,7 @@ paper's density deviation sigma_rho(0) = 0.35 %.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -36,9 +37,23 @@ def standard_atmosphere(height_m) -> AtmosphereState:
     >>> round(float(standard_atmosphere(0.0).density_kg_m3), 4)
     1.225
     """
+    h = np.asarray(height_m, dtype=float)
+    if h.ndim == 0 and np.isfinite(h):  # scalars (a release height) repeat: remember them
+        return _scalar_state(float(h))
+    return _state(h)
+
+
+@lru_cache(maxsize=256)
+def _scalar_state(height_m: float) -> AtmosphereState:
+    state = _state(np.asarray(height_m))
+    for a in (state.density_kg_m3, state.temperature_k, state.speed_of_sound_m_s, state.dynamic_viscosity_pa_s):
+        a.setflags(write=False)
+    return state
+
+
+def _state(h: np.ndarray) -> AtmosphereState:
     from ambiance import Atmosphere
 
-    h = np.asarray(height_m, dtype=float)
     if not np.all(np.isfinite(h)) or np.any(h < -5004.0) or np.any(h > 81020.0):
         raise ValueError(f"height_m: outside the standard atmosphere's range -5004..81020 m: {h}")
     atm = Atmosphere(np.atleast_1d(h).ravel())
@@ -68,10 +83,8 @@ class AtmosphereTable:
 
     @classmethod
     def standard(cls, step_m: float = TABLE_STEP_M) -> "AtmosphereTable":
-        """The ICAO standard atmosphere sampled from -1 km to 12 km."""
-        h = np.arange(TABLE_MIN_HEIGHT_M, TABLE_MAX_HEIGHT_M + 0.5 * step_m, step_m)
-        state = standard_atmosphere(h)
-        return cls(float(h[0]), float(step_m), state.density_kg_m3, state.dynamic_viscosity_pa_s, density_sigma(h))
+        """The ICAO standard atmosphere sampled from -1 km to 12 km (built once per step, read-only)."""
+        return _standard_table(float(step_m))
 
     @classmethod
     def frozen_at(cls, height_m: float) -> "AtmosphereTable":
@@ -90,6 +103,16 @@ class AtmosphereTable:
         """Interpolated dynamic viscosity [Pa s] (clamped at the table ends)."""
         h = self.height0_m + self.step_m * np.arange(self.dynamic_viscosity_pa_s.size)
         return np.interp(height_m, h, self.dynamic_viscosity_pa_s)
+
+
+@lru_cache(maxsize=4)
+def _standard_table(step_m: float) -> AtmosphereTable:
+    h = np.arange(TABLE_MIN_HEIGHT_M, TABLE_MAX_HEIGHT_M + 0.5 * step_m, step_m)
+    state = standard_atmosphere(h)
+    arrays = [state.density_kg_m3, state.dynamic_viscosity_pa_s, density_sigma(h)]
+    for a in arrays:
+        a.setflags(write=False)
+    return AtmosphereTable(float(h[0]), step_m, *arrays)
 
 
 def density_sigma(height_m) -> np.ndarray:

@@ -77,7 +77,7 @@ def _summary(sc, a) -> str:
         f"minimum speed       {a['min_airspeed_m_s']:.2f} m/s",
         f"above ground        {yes[a['above_ground']]}",
         f"inside zone chord   {yes[a['inside_chord']]}",
-        f"below release at T_b {yes[a['below_release']]}",
+        f"not above release   {yes[a['below_release']]}",
         f"largest |alpha|     {a['alpha_max_deg']:.2f} deg",
     ]
     lo, hi = a["table_alpha_range_deg"]

@@ -1,0 +1,134 @@
+"""Shape optimisation: time to an optimum, differential evolution against the paper's grid method.
+
+    python benchmarks/bench_optimize.py            # deterministic and robust objectives (~10 min)
+    python benchmarks/bench_optimize.py --quick    # deterministic only, coarser grids
+
+Problem: the paper's Section 4.3 (examples/paper_optimization.toml's release and mission, L1/c in
+[0.3, 1.2], L2/c in [-1, 1]), every design flown with the built-in 3-D model itself (no surrogate:
+this times the searches, not a surrogate's accuracy), in this process.
+
+1. Differential evolution with the package defaults (15 x 2 members, tol 1e-3): its time and
+   objective R_de. This is the baseline of the ratios.
+2. The paper's grid with n = 4, 8, 16, 32 (and 48 without --quick) equal parts: time and best
+   objective, until the grid's best is within ``--accuracy`` metres of R_de ("equal accuracy"); the
+   ratio grid time / DE time at the first n that gets there.
+3. Robust objective (5th percentile of the range over 100 flights with the deviations, P(success)
+   >= 0.95): DE against the grid at the n of step 2 (capped at 16: 289 designs x 100 flights).
+4. The cost of one design, flown on a Kriging surrogate (the paper's route) against the built-in
+   model.
+
+Numbers are from one run; the load average is printed, since other processes slow every figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+
+import numpy as np
+
+
+def scenario(**optimize):
+    from tailglide.config import load_scenario
+
+    sc = load_scenario(os.path.join(os.path.dirname(__file__), "..", "examples", "paper_optimization.toml"))
+    return sc.replace(optimize={"surrogate_shapes": 0, **optimize})
+
+
+def evaluator(sc):
+    from tailglide.optimize.problem import DesignProblem
+    from tailglide.optimize.run import _archive, Evaluator
+
+    problem = DesignProblem.from_scenario(sc)
+    return Evaluator(_archive(problem, None, False)), problem
+
+
+def timed_de(sc):
+    from tailglide.optimize.search import differential_evolution_search
+
+    ev, problem = evaluator(sc)
+    opt = sc.optimize
+    t0 = time.perf_counter()
+    r = differential_evolution_search(ev, problem.bounds, population=opt.population, max_generations=opt.max_generations,
+                                      tolerance=opt.tolerance, seed=opt.seed)
+    return time.perf_counter() - t0, r, len(ev.archive.rows)
+
+
+def timed_grid(sc, parts):
+    from tailglide.optimize.search import grid_search
+
+    ev, problem = evaluator(sc)
+    t0 = time.perf_counter()
+    r = grid_search(ev, problem.bounds, parts)
+    return time.perf_counter() - t0, r, len(ev.archive.rows)
+
+
+def compare(label, sc, grids, accuracy_m):
+    t_de, de, n_de = timed_de(sc)
+    print(f"\n{label}\n  differential evolution: {n_de:5d} designs  {t_de:7.1f} s  objective {de.objective:8.2f} m  "
+          f"at L1 = {de.x[0]:.4f} c, L2 = {de.x[1]:.4f} c   (baseline 1.00x)")
+    matched = None
+    for n in grids:
+        t, g, count = timed_grid(sc, n)
+        gap = de.objective - g.objective
+        print(f"  grid n = {n:3d}:          {count:5d} designs  {t:7.1f} s  objective {g.objective:8.2f} m  "
+              f"(DE - grid {gap:+6.2f} m)  time {t / t_de:5.2f}x DE")
+        if matched is None and gap <= accuracy_m:
+            matched = (n, t / t_de)
+            break
+    if matched:
+        print(f"  -> equal accuracy ({accuracy_m:g} m) at n = {matched[0]}: the grid takes {matched[1]:.2f}x the DE time")
+    else:
+        print(f"  -> no grid up to n = {grids[-1]} came within {accuracy_m:g} m of DE")
+    return matched
+
+
+def design_cost():
+    from tailglide.aero import doe
+    from tailglide.aero.surrogate import KrigingSurrogate
+    from tailglide.optimize.infill import surrogate_bounds
+
+    sc = scenario()
+    bounds = surrogate_bounds(sc)
+    samples = doe.evaluate(doe.latin_hypercube(bounds, 60, flow_points=8, seed=0))
+    t0 = time.perf_counter()
+    model = KrigingSurrogate.fit(samples, verbose=False, cv_folds=0)
+    t_fit = time.perf_counter() - t0
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), "bench_optimize_surrogate.nc")
+    model.save(path)
+    x = np.column_stack([np.random.default_rng(0).uniform(0.3, 1.2, 40), np.random.default_rng(1).uniform(-1.0, 1.0, 40)])
+    costs = {}
+    for name, s in (("built-in model", sc), ("Kriging surrogate (480 samples)",
+                                             sc.replace(aero={"source": "surrogate", "surrogate": path}))):
+        ev, _ = evaluator(s)
+        ev(x[:2])
+        t0 = time.perf_counter()
+        ev(x[2:])
+        costs[name] = (time.perf_counter() - t0) / (x.shape[0] - 2)
+    base = costs["built-in model"]
+    print(f"\ncost of one design (table, trim, one flight), {x.shape[0] - 2} random shapes:")
+    for name, c in costs.items():
+        print(f"  {name:32s} {1e3 * c:7.1f} ms   {c / base:5.2f}x the built-in model")
+    print(f"  (surrogate training, 480 samples: {t_fit:.1f} s, i.e. {t_fit / base:.0f} built-in designs)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="deterministic objective only, grids up to 32")
+    parser.add_argument("--accuracy", type=float, default=0.5, help="equal accuracy: grid best within this of DE [m]")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    grids = [4, 8, 16, 32] if args.quick else [4, 8, 16, 32, 48]
+    matched = compare("deterministic objective (range at T_b)", scenario(), grids, args.accuracy)
+    if not args.quick:
+        n = min(16, matched[0] if matched else 16)
+        compare("robust objective (5th percentile over 100 flights, P(success) >= 0.95)",
+                scenario(objective="robust", robust_samples=100), [n], args.accuracy)
+    design_cost()
+
+
+if __name__ == "__main__":
+    main()
