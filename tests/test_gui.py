@@ -276,6 +276,16 @@ def test_surrogate_path_saved_relative_and_reopened(qtbot, window, surrogate_fil
     assert window.form.editor("aero.surrogate").isEnabled()
 
 
+def test_sections_without_a_page_survive_open_and_save(window, tmp_path):
+    """[optimize] has no page in the window: a scenario opened and saved keeps it unchanged."""
+    path = tmp_path / "opt.toml"
+    path.write_text('[optimize]\nmethod = "de"\ngrid_parts = 7\nsurrogate_shapes = 20\n')
+    assert window.open_scenario(path)
+    saved = tmp_path / "saved.toml"
+    assert window.save_scenario(saved)
+    assert load_scenario(saved).optimize == load_scenario(path).optimize
+
+
 def test_sweep_run_matches_run_study(qtbot, window):
     window.run_panel.study.setCurrentText("posture")
     window.run_panel.postures.setText("0,8")

@@ -80,6 +80,7 @@ class ScenarioForm(QWidget):
         self.source = "scenario"  # how messages name the scenario (the file name once opened or saved)
         self.base_dir = "."
         self.scenario: Scenario | None = None
+        self._not_shown: dict = {}
         self.errors: list[str] = []
         self._last_edited: dict[str, str] = {}
         self._external: dict[str, str] = {}  # messages from elsewhere (the table loader), by key
@@ -147,7 +148,7 @@ class ScenarioForm(QWidget):
     def data(self) -> dict:
         """The scenario's keys; the file of a source not chosen (its field disabled) is left out,
         so switching the source does not leave a file the scenario refuses."""
-        data = {"name": self.name.value(), **{key: form.data() for key, form in self.sections.items()}}
+        data = {"name": self.name.value(), **self._not_shown, **{key: form.data() for key, form in self.sections.items()}}
         for key in AERO_FILES:
             if data["aero"]["source"] != key:
                 data["aero"][key] = None
@@ -161,6 +162,8 @@ class ScenarioForm(QWidget):
             data = scenario.model_dump()
             for key, form in self.sections.items():
                 form.set_data(data[key])
+            # sections without a page (e.g. [optimize]) are kept as they were read
+            self._not_shown = {k: v for k, v in data.items() if k not in self.sections and k != "name"}
         finally:
             self._loading = False
         self.base_dir = scenario.base_dir
