@@ -157,3 +157,31 @@ def test_diverging_run_is_detected(baseline, tmp_path):
     run = run_solver(case, Convergence(max_iterations=300), n_procs=1, poll_s=0.5)
     assert run.status == "diverged", run.message
     assert "floating point exception" in run.message or "NaN" in run.message or "> 50" in run.message
+
+
+def test_campaign_of_one_shape_on_openfoam(tmp_path):
+    """A real campaign (1 shape x 2 angles, coarse mesh, 20 c far field) through the default
+    LocalCluster: one mesh, two cases, samples in doe.evaluate's format; the lift against the
+    built-in 2-D model (panel method + NeuralFoil) within 15 %, as the polar test above."""
+    import json
+
+    from tailglide.aero.builtin import builtin_aero
+    from tailglide.aero.cfd.campaign import Settings, run_campaign
+    from tailglide.aero.cfd.campaign_data import grid_design
+    from tailglide.geometry import DuctedTail
+
+    design = grid_design([(1.0, 0.0)], [2.0, 6.0], [60.0], 500.0)
+    ds = run_campaign(tmp_path, design, settings=Settings(level="coarse", farfield_chords=20.0, max_iterations=1500,
+                                                          procs=_procs()))
+    assert ds.sizes["sample"] == 2, ds.attrs["excluded_cases"]
+    assert len(list((tmp_path / "shape_00").glob("case_*"))) == 2 and (tmp_path / "shape_00" / "mesh" / "mesh.json").exists()
+    ref = builtin_aero(DuctedTail(), span_model="2d").table
+    cl2d = ref.coefficients(np.radians(ds["alpha_deg"].values), ds["reynolds"].values)[0]
+    np.testing.assert_allclose(ds["CL"].values, cl2d, rtol=0.15)
+    assert np.all(ds["CD"].values > 0.01) and np.all(ds["CD"].values < 0.05)
+    manifest = json.loads((tmp_path / "campaign.json").read_text())
+    assert manifest["status"] == "complete" and (tmp_path / "samples.nc").exists()
+    # a finished campaign resumed runs nothing and gives the same samples
+    again = run_campaign(tmp_path, design, settings=Settings(level="coarse", farfield_chords=20.0, max_iterations=1500,
+                                                             procs=_procs()), resume=True, scheduler="inprocess")
+    np.testing.assert_array_equal(again["CL"].values, ds["CL"].values)

@@ -13,7 +13,10 @@ One module per concern:
 * :mod:`~tailglide.aero.cfd.results` - reading the force output, the table the simulator flies;
 * :mod:`~tailglide.aero.cfd.polar` - one shape over a list of angles (mesh once, a case per angle);
 * :mod:`~tailglide.aero.cfd.study` - grid convergence (Richardson extrapolation, Roache's GCI);
-* :mod:`~tailglide.aero.cfd.cli_commands` - ``tailglide cfd run | mesh | mesh-study``.
+* :mod:`~tailglide.aero.cfd.campaign` - a design of experiments as independent cases on Dask
+  (one mesh per shape), resumable; :mod:`~tailglide.aero.cfd.campaign_data` - designs in, samples
+  (the format of :func:`tailglide.aero.doe.evaluate`) out;
+* :mod:`~tailglide.aero.cfd.cli_commands` - ``tailglide cfd run | mesh | mesh-study | fields | campaign | mfk``.
 
 Needs ``pip install "tailglide[cfd]"`` (gmsh) and OpenFOAM v1912 (Debian ``openfoam``;
 ``.ci/cfd-setup`` installs both). Nothing here is imported by the rest of the package.

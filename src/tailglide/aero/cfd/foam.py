@@ -26,8 +26,10 @@ def have_openfoam() -> bool:
 
 def have_gmsh() -> bool:
     """True when the gmsh Python module imports."""
+    import importlib
+
     try:
-        import gmsh  # noqa: F401  (availability check)
+        importlib.import_module("gmsh")  # availability check
     except ImportError:
         return False
     return True

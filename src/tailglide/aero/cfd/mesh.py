@@ -187,7 +187,9 @@ def generate(elements: list[Element], spec: MeshSpec, *, verbose: bool = False) 
             "wake_size_m": wake_size, "growth": growth, "farfield_radius_m": radius, "farfield_size_m": far_size,
             "farfield_nodes": n_far, "level": spec.level, "nodes_per_side": spec.surface_nodes_per_side()}
 
-    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    # not interruptible: gmsh would install a SIGINT handler, which only the main thread may do
+    # (a Dask worker meshes in a worker thread); Ctrl-C still reaches the main thread
+    gmsh.initialize(["-noenv"], readConfigFiles=False, interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
         gmsh.model.add("tailglide")
