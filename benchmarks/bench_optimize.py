@@ -2,6 +2,7 @@
 
     python benchmarks/bench_optimize.py            # deterministic and robust objectives (~10 min)
     python benchmarks/bench_optimize.py --quick    # deterministic only, coarser grids
+    python benchmarks/bench_optimize.py --cases 4d,cost   # some of: det, robust, 4d, cost
 
 Problem: the paper's Section 4.3 (examples/paper_optimization.toml's release and mission, L1/c in
 [0.3, 1.2], L2/c in [-1, 1]), every design flown with the built-in 3-D model itself (no surrogate:
@@ -14,7 +15,9 @@ this times the searches, not a surrogate's accuracy), in this process.
    ratio grid time / DE time at the first n that gets there.
 3. Robust objective (5th percentile of the range over 100 flights with the deviations, P(success)
    >= 0.95): DE against the grid at the n of step 2 (capped at 16: 289 designs x 100 flights).
-4. The cost of one design, flown on a Kriging surrogate (the paper's route) against the built-in
+4. Four variables, (L1, L2) and the release (V1 in [40, 80] m/s, theta0 in [0, 12] deg): DE
+   against grids of n = 2, 4, 6 parts (81 to 2401 designs): the grid's cost grows as (n + 1)^4.
+5. The cost of one design, flown on a Kriging surrogate (the paper's route) against the built-in
    model.
 
 Numbers are from one run; the load average is printed, since other processes slow every figure.
@@ -68,7 +71,7 @@ def timed_grid(sc, parts):
 def compare(label, sc, grids, accuracy_m):
     t_de, de, n_de = timed_de(sc)
     print(f"\n{label}\n  differential evolution: {n_de:5d} designs  {t_de:7.1f} s  objective {de.objective:8.2f} m  "
-          f"at L1 = {de.x[0]:.4f} c, L2 = {de.x[1]:.4f} c   (baseline 1.00x)")
+          f"at {', '.join(f'{v:.4g}' for v in de.x)}   (baseline 1.00x)")
     matched = None
     for n in grids:
         t, g, count = timed_grid(sc, n)
@@ -118,16 +121,25 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="deterministic objective only, grids up to 32")
     parser.add_argument("--accuracy", type=float, default=0.5, help="equal accuracy: grid best within this of DE [m]")
+    parser.add_argument("--cases", default=None, help="comma-separated subset of det, robust, 4d, cost")
     args = parser.parse_args()
+    cases = set(args.cases.split(",")) if args.cases else ({"det", "cost"} if args.quick else {"det", "robust", "4d", "cost"})
     warnings.simplefilter("ignore")
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    grids = [4, 8, 16, 32] if args.quick else [4, 8, 16, 32, 48]
-    matched = compare("deterministic objective (range at T_b)", scenario(), grids, args.accuracy)
-    if not args.quick:
+    matched = None
+    if "det" in cases:
+        grids = [4, 8, 16, 32] if args.quick else [4, 8, 16, 32, 48]
+        matched = compare("deterministic objective (range at T_b)", scenario(), grids, args.accuracy)
+    if "robust" in cases:
         n = min(16, matched[0] if matched else 16)
         compare("robust objective (5th percentile over 100 flights, P(success) >= 0.95)",
                 scenario(objective="robust", robust_samples=100), [n], args.accuracy)
-    design_cost()
+    if "4d" in cases:
+        compare("four variables (L1, L2, V1 in [40, 80] m/s, theta0 in [0, 12] deg), range at T_b",
+                scenario(speed_min_m_s=40.0, speed_max_m_s=80.0, posture_min_deg=0.0, posture_max_deg=12.0), [2, 4, 6],
+                args.accuracy)
+    if "cost" in cases:
+        design_cost()
 
 
 if __name__ == "__main__":

@@ -193,28 +193,36 @@ def builtin_source(span_model: str = "3d", *, use_cache: bool = False) -> Callab
     return source
 
 
+def design_shapes(l1_c, l2_c, *, airfoil: str, chord_m: float, span_m: float):
+    """The distinct shapes of a design: ``(shapes (k, 2), which (n,) shape index of each sample,
+    tails {index: DuctedTail} of the valid ones, skipped [[l1_c, l2_c], ...] of the overlapping)``."""
+    from tailglide.geometry import DuctedTail
+
+    shapes, which = np.unique(np.column_stack([np.ravel(l1_c), np.ravel(l2_c)]), axis=0, return_inverse=True)
+    tails, skipped = {}, []
+    for k, (l1, l2) in enumerate(shapes):
+        tail = DuctedTail(airfoil=airfoil, chord_m=chord_m, span_m=span_m, gap_m=l1 * chord_m, stagger_m=l2 * chord_m)
+        try:
+            tail.check_clearance()
+        except ValueError:
+            skipped.append([float(l1), float(l2)])
+            continue
+        tails[k] = tail
+    return shapes, which.ravel(), tails, skipped
+
+
 def evaluate(design, source: Callable | None = None, *, airfoil: str = "0012", chord_m: float = 0.2,
              span_m: float = 0.2):
     """CL, CD, Cm of every sample of ``design`` from ``source`` (``DuctedTail -> AeroTable``; default
     the built-in 3-D model), one table per distinct shape. Overlapping shapes are skipped and
     reported (module docstring). Returns the evaluated samples."""
-    from tailglide.geometry import DuctedTail
-
     source = source or builtin_source("3d")
     x = {n: np.asarray(design[n].values, dtype=float) for n in VARIABLES}
     reynolds = reynolds_number(x["speed_m_s"], x["altitude_m"], chord_m)
-    shapes, which = np.unique(np.column_stack([x["l1_c"], x["l2_c"]]), axis=0, return_inverse=True)
-    which = which.ravel()
+    shapes, which, tails, skipped = design_shapes(x["l1_c"], x["l2_c"], airfoil=airfoil, chord_m=chord_m, span_m=span_m)
     coef = np.full((3, which.size), np.nan)
-    skipped = []
     with single_threaded_blas():
-        for k, (l1, l2) in enumerate(shapes):
-            tail = DuctedTail(airfoil=airfoil, chord_m=chord_m, span_m=span_m, gap_m=l1 * chord_m, stagger_m=l2 * chord_m)
-            try:
-                tail.check_clearance()
-            except ValueError:
-                skipped.append([float(l1), float(l2)])
-                continue
+        for k, tail in tails.items():
             table = source(tail)
             rows = np.flatnonzero(which == k)
             alpha = np.radians(x["alpha_deg"][rows])

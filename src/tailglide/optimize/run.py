@@ -223,7 +223,7 @@ def run_optimization(scenario: Scenario, *, out_dir: str | Path | None = None, r
     started = out is not None and ((out / "optimization.json").exists() or any(out.glob("evaluations_*.nc")))
     if started and not resume:
         raise CampaignError(f"{out} already holds an optimisation; pass --resume (resume=True) to continue it, or choose "
-                                "another output directory")
+                            "another output directory")
     if scenario.aero.source == "surrogate":
         scenario = scenario.replace(aero={"surrogate": str(scenario.surrogate_path().resolve())})
     own_problem = DesignProblem.from_scenario(scenario)
@@ -263,14 +263,13 @@ def run_optimization(scenario: Scenario, *, out_dir: str | Path | None = None, r
         report(description="range map")
         map_ds = range_map(own, own_problem, best_x, opt.grid_parts)
         release = _release(scenario, own_problem)
-        own(np.array([[scenario.shape.l1_c, scenario.shape.l2_c, *release]]))
-        paper = np.array([[*PAPER_OPTIMUM_C, *release]])
-        paper_ok = clearance_margin_m(scenario, *PAPER_OPTIMUM_C) >= 0
-        if paper_ok:
-            own(paper)
-    summary = _summary(scenario, final, own_archive, rounds)
-    if paper_ok:  # the paper's shape, flown with the scenario's own source
-        summary["paper_optimum"] = {"x": paper[0].tolist(), **own_archive.rows[paper[0].tobytes()][1]}
+        base_x = np.array([scenario.shape.l1_c, scenario.shape.l2_c, *release])
+        paper = np.array([*PAPER_OPTIMUM_C, *release])
+        flown = {key: _try(own, x) for key, x in (("baseline", base_x), ("paper_optimum", paper))
+                 if clearance_margin_m(scenario, x[0], x[1]) >= 0}
+    summary = _summary(scenario, final, own_archive, rounds, flown.get("baseline"))
+    if flown.get("paper_optimum") is not None:  # the paper's shape, flown with the scenario's own source
+        summary["paper_optimum"] = flown["paper_optimum"]
     if out is not None:
         save_netcdf(map_ds, out / "range_map.nc")
         write_atomic(out / "optimization.json", lambda p: p.write_text(json.dumps(summary, indent=1)))
@@ -307,6 +306,18 @@ def range_map(evaluate: Evaluator, problem: DesignProblem, x_other, parts: int):
                       attrs={"fixed_variables": json.dumps(fixed), "search_source": _source_name(problem.scenario)})
 
 
+def _try(own: Evaluator, x: np.ndarray) -> dict | None:
+    """``x`` flown with the scenario's own source; None if that source has no data for it (a
+    surrogate file whose bounds do not hold the shape)."""
+    from tailglide.errors import AeroDataError
+
+    try:
+        own(x[None])
+    except AeroDataError:
+        return None
+    return {"x": x.tolist(), **own.archive.rows[x.tobytes()][1]}
+
+
 def _release(scenario: Scenario, problem: DesignProblem) -> list[float]:
     dep = scenario.deployment
     return [getattr(dep, n) for n in problem.names[2:]]
@@ -325,14 +336,13 @@ def _file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _summary(scenario: Scenario, final: Round, own: Archive, rounds: list) -> dict:
+def _summary(scenario: Scenario, final: Round, own: Archive, rounds: list, baseline: dict | None) -> dict:
     problem = final.problem
-    base_x = np.array([scenario.shape.l1_c, scenario.shape.l2_c, *_release(scenario, problem)])
-    base = own.rows[base_x.tobytes()][1]
+    base = baseline or {"x": [scenario.shape.l1_c, scenario.shape.l2_c, *_release(scenario, problem)], "objective": float("nan")}
     summary = {"scenario": scenario.name, "variables": list(problem.names), "bounds": problem.bounds.tolist(),
                "objective": scenario.optimize.objective, "search_source": _source_name(problem.scenario),
                "own_source": _source_name(scenario), "designs_flown": sum(len(r.archive.rows) for r in rounds if r.archive is not own),
-               "designs_flown_own_source": len(own.rows), "baseline": {"x": base_x.tolist(), **base}, "methods": {},
+               "designs_flown_own_source": len(own.rows), "baseline": base, "methods": {},
                "rounds": [{"round": k, "search_source": _source_name(r.problem.scenario), "designs": len(r.archive.rows),
                            "gaps": r.gaps(), "search_objective": {m: o.search.objective for m, o in r.outcomes.items()},
                            "recheck_objective": {m: (o.recheck or {}).get("objective") for m, o in r.outcomes.items()}}
@@ -345,6 +355,6 @@ def _summary(scenario: Scenario, final: Round, own: Archive, rounds: list) -> di
     checked = [(m, e) for m, e in summary["methods"].items() if e["recheck"] is not None]
     if checked:
         method, e = max(checked, key=lambda t: t[1]["recheck"]["objective"])
-        gain = e["recheck"]["objective"] / base["objective"] - 1.0 if base["objective"] > 0 else float("nan")
+        gain = e["recheck"]["objective"] / base["objective"] - 1.0 if base["objective"] > 0 else float("nan")  # NaN: no baseline
         summary["best"] = {"method": method, "x": e["recheck_x"], **e["recheck"], "gain": gain}
     return summary

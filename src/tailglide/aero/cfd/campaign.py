@@ -190,7 +190,7 @@ def run_campaign(out_dir, design, *, settings: Settings = Settings(), runner=Non
     from rich.progress import MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from tailglide.aero.cfd.case import Freestream
-    from tailglide.geometry import DuctedTail
+    from tailglide.aero.doe import design_shapes
 
     runner = runner or OpenFoamRunner()
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
@@ -212,17 +212,7 @@ def run_campaign(out_dir, design, *, settings: Settings = Settings(), runner=Non
                                 "or choose another output directory")
     records = load_records(out / "records", fp, n)
 
-    shapes, which = np.unique(np.column_stack([x["l1_c"], x["l2_c"]]), axis=0, return_inverse=True)
-    which = which.ravel()
-    tails, skipped = {}, []
-    for k, (l1, l2) in enumerate(shapes):
-        tail = DuctedTail(airfoil=airfoil, chord_m=chord_m, span_m=span_m, gap_m=l1 * chord_m, stagger_m=l2 * chord_m)
-        try:
-            tail.check_clearance()
-        except ValueError:
-            skipped.append([float(l1), float(l2)])
-            continue
-        tails[k] = tail
+    shapes, which, tails, skipped = design_shapes(x["l1_c"], x["l2_c"], airfoil=airfoil, chord_m=chord_m, span_m=span_m)
     try:
         flows = [Freestream.from_flight(x["speed_m_s"][i], x["altitude_m"][i], x["alpha_deg"][i], chord_m) for i in range(n)]
     except ValueError as exc:
