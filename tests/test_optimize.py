@@ -207,3 +207,14 @@ def test_cli_optimize_writes_results_and_refuses_bad_method(tmp_path):
     assert r.exit_code == 2 and "--method = 'sgd'" in r.output
     with pytest.raises(ScenarioError):
         load_scenario(tmp_path / "missing.toml")
+
+
+def test_release_variables_are_searched_when_bounded():
+    """With speed and posture bounds, a design carries V1 and theta0 into the release it flies."""
+    sc = small(speed_min_m_s=40.0, speed_max_m_s=80.0, posture_min_deg=0.0, posture_max_deg=12.0)
+    problem = DesignProblem.from_scenario(sc)
+    assert problem.names == ("l1_c", "l2_c", "speed_m_s", "posture_deg")
+    design = problem.design_scenario([0.6, 0.5, 70.0, 4.0])
+    assert (design.deployment.speed_m_s, design.deployment.posture_deg) == (70.0, 4.0)
+    out = evaluate_designs(problem, np.array([[0.6, 0.5, 70.0, 4.0]]))
+    assert out["range_m"][0] == pytest.approx(simulate(design).attrs["range_at_crossing_m"], abs=1e-3)

@@ -20,8 +20,10 @@ from tailglide.aero import doe
 from tailglide.aero.builtin import builtin_aero
 from tailglide.aero.surrogate import OUTPUTS, KrigingSurrogate
 from tailglide.aero.table import AeroTable
+from tailglide.config import Scenario
 from tailglide.errors import AeroDataError
 from tailglide.geometry import DuctedTail
+from tailglide.simulate import simulate
 
 REAL_BOUNDS = doe.DesignBounds(l1_c=(0.4, 1.2), l2_c=(-0.9, 0.5), alpha_deg=(-4.0, 12.0),
                                speed_m_s=(30.0, 90.0), altitude_m=(0.0, 1000.0))
@@ -316,3 +318,48 @@ def test_save_load_round_trip(real, tmp_path):
     bad.write_text("alpha_deg,CL,CD,Cm\n0,0,0.02,0\n")  # a CSV table named .nc: the message, not h5py's OSError
     with pytest.raises(AeroDataError, match="not a NetCDF-4 file .*allowed: a tailglide-kriging-surrogate file"):
         KrigingSurrogate.load(bad)
+
+
+# -- flying a surrogate ([aero] source = "surrogate") ---------------------------------------------
+def test_scenario_flies_the_surrogates_table(real, tmp_path):
+    """A scenario with source = "surrogate" flies the table of its shape from the file; at an inside
+    shape the flight is close to the built-in model's, whose data the surrogate was fitted to
+    (range and height within 1 % of the built-in flight's 10 s of descent)."""
+    path = tmp_path / "s.nc"
+    real.save(path)
+    base = Scenario().replace(shape={"l1_c": 0.9, "l2_c": -0.2})
+    ds = simulate(base.replace(aero={"source": "surrogate", "surrogate": str(path)}))
+    ref = simulate(base)
+    assert ds.attrs["aero_source"].startswith("Kriging surrogate")
+    assert ds.attrs["range_at_crossing_m"] == pytest.approx(ref.attrs["range_at_crossing_m"], rel=0.01)
+    drop = 500.0 - ref.attrs["height_at_crossing_m"]
+    assert ds.attrs["height_at_crossing_m"] == pytest.approx(ref.attrs["height_at_crossing_m"], abs=0.01 * drop)
+    # Cm_q from the totals' split: measured within 32 % of the built-in model's own over 16 random
+    # shapes (flight._surrogate_aero); flown, such a change moved the range by < 0.6 %
+    assert ds.attrs["cmq_per_rad"] == pytest.approx(ref.attrs["cmq_per_rad"], rel=0.35)
+
+
+def test_surrogate_source_needs_its_file():
+    with pytest.raises(ValueError, match="source = 'surrogate' needs the key 'surrogate'"):
+        Scenario().replace(aero={"source": "surrogate"})
+    with pytest.raises(ValueError, match="surrogate is given but source = 'builtin'"):
+        Scenario().replace(aero={"surrogate": "s.nc"})
+    with pytest.raises(AeroDataError, match="not found"):
+        simulate(Scenario().replace(aero={"source": "surrogate", "surrogate": "/nonexistent/s.nc"}))
+
+
+@pytest.mark.parametrize("l1, l2, tol", [(1.0, 0.0, 0.02), (0.389, -0.848, 0.15), (0.3, 1.0, 0.05)])
+def test_lift_split_from_the_totals(l1, l2, tol):
+    """The elements' lift slopes recovered from the total normal-force and moment slopes (lift at
+    the quarter chords) against the built-in model's own element slopes, in fractions of the
+    total: exact for the unstaggered pair by symmetry, within the stated tolerance for large
+    stagger (the elements' own interference moments are what the split neglects)."""
+    from tailglide.aero.builtin import builtin_aero, element_lift_slopes_per_rad, split_lift_slope
+    from tailglide.flight import static_slopes
+    from tailglide.geometry import DuctedTail
+
+    tail = DuctedTail("0012", 0.2, 0.2, l1 * 0.2, l2 * 0.2)
+    aero = builtin_aero(tail)
+    truth = element_lift_slopes_per_rad(aero, 8e5)
+    split = split_lift_slope(tail, *static_slopes(aero.table, 8e5))
+    np.testing.assert_allclose(split / split.sum(), truth / truth.sum(), atol=tol)

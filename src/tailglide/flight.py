@@ -99,7 +99,11 @@ def _surrogate_aero(scenario: Scenario, tail: DuctedTail, reynolds: float) -> tu
     """The table of the scenario's shape from its Kriging surrogate. Pitch damping as for the
     built-in model (:func:`~tailglide.aero.builtin.pitch_damping_from_slopes`); the elements'
     lift slopes, which a surrogate of the totals does not give, are recovered from the total
-    normal-force and moment slopes (:func:`~tailglide.aero.builtin.split_lift_slope`)."""
+    normal-force and moment slopes (:func:`~tailglide.aero.builtin.split_lift_slope`). Against the
+    built-in model's own Cm_q (its per-element 3-D slopes) this is within 1 % for the unstaggered
+    baseline and 4-32 % low for 15 random staggered shapes in L1 0.3-1.2 c, L2 -1...1 c; flown,
+    a change of Cm_q of that size moved range and height at T_b by < 0.6 % and < 2.5 m on four
+    shapes (the damping acts in the release transient only). Give ``aero.cmq_per_rad`` to override."""
     from tailglide.aero.builtin import pitch_damping_from_slopes, split_lift_slope
     from tailglide.aero.surrogate import load_surrogate
 
