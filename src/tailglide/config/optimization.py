@@ -49,8 +49,8 @@ class Optimization(BaseModel):
     """Differential evolution: population = this x the number of variables."""
     max_generations: Annotated[int, Field(ge=1, le=10000)] = 60
     tolerance: Annotated[float, Field(gt=0, le=1)] = 1e-3
-    """Differential evolution stops when the population's spread of objective values is below
-    this fraction of their mean (SciPy's ``tol``)."""
+    """Differential evolution stops when the standard deviation of the population's objective
+    values is below this fraction of their mean's magnitude (SciPy's ``tol``)."""
     seed: Annotated[int, Field(ge=0, lt=2**32)] = 0
     """Seed of the differential evolution and of the surrogate's design of experiments."""
     surrogate_shapes: Annotated[int, Field(ge=0, le=5000)] = 0

@@ -73,8 +73,8 @@ def differential_evolution_search(evaluate: Evaluator, bounds, *, population: in
                                   callback: Callable[[int], None] | None = None) -> SearchResult:
     """Maximise the objective under the margins with SciPy's differential evolution.
 
-    ``population`` x d members, at most ``max_generations``; stops when the spread of the
-    population's objective falls below ``tolerance`` of its mean. ``callback(generation)`` is
+    ``population`` x d members, at most ``max_generations``; stops when the standard deviation
+    of the population's objective falls below ``tolerance`` times its mean's magnitude. ``callback(generation)`` is
     called after each generation.
     """
     from scipy.optimize import NonlinearConstraint, differential_evolution
