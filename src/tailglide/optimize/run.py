@@ -11,8 +11,8 @@
    are re-checked until one holds (at most :data:`RECHECK_CANDIDATES`).
 4. **Results**: ``optimization.json`` (the summary), ``evaluations_<k>.nc`` (every design flown
    on surrogate round k), ``evaluations_own.nc`` (designs flown with the scenario's own source:
-   the search itself when there is no surrogate, the re-checks and the map), ``range_map.nc`` (the objective over the (L1, L2) plane, own source),
-   ``optimum.toml`` (the scenario of the optimum, to fly with ``tailglide simulate``).
+   the search itself when there is no surrogate, the re-checks and the map), ``range_map.nc``
+   (the objective over the (L1, L2) plane, own source), ``optimum.toml`` (the scenario of the optimum, to fly with ``tailglide simulate``).
 
 Resume: every evaluation file is rewritten (atomically) after each batch with its fingerprint;
 ``resume=True`` loads them and replays the searches, which are deterministic for a seed, so
@@ -47,8 +47,7 @@ class Archive:
     problem: DesignProblem
     identity: dict
     path: Path | None = None
-    rows: dict = field(default_factory=dict)  # bytes of x -> (x, results dict, margins)
-    order: list = field(default_factory=list)
+    rows: dict = field(default_factory=dict)  # bytes of x -> (x, results dict, margins), in the order flown
 
     @property
     def fingerprint(self) -> str:
@@ -65,7 +64,6 @@ class Archive:
     def add(self, x: np.ndarray, results: dict) -> None:
         for i, xi in enumerate(x):
             self.rows[xi.tobytes()] = (xi.copy(), {k: float(results[k][i]) for k in RESULTS}, results["margins"][i].copy())
-            self.order.append(xi.tobytes())
 
     def lookup(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rows = [self.rows[xi.tobytes()] for xi in x]
@@ -74,7 +72,7 @@ class Archive:
     def dataset(self):
         import xarray as xr
 
-        rows = [self.rows[k] for k in self.order]
+        rows = list(self.rows.values())
         x = np.array([r[0] for r in rows]).reshape(len(rows), len(self.problem.names))
         data = {name: ("design", x[:, j], {"units": _UNITS[name]}) for j, name in enumerate(self.problem.names)}
         data.update({k: ("design", [r[1][k] for r in rows], {"units": u, "long_name": ln}) for k, (u, ln) in RESULTS.items()})
@@ -282,8 +280,9 @@ def run_optimization(scenario: Scenario, *, out_dir: str | Path | None = None, r
 
 
 def range_map(evaluate: Evaluator, problem: DesignProblem, x_other, parts: int):
-    """Objective and feasibility over the (L1, L2) grid of ``parts`` equal parts, the other
-    variables at ``x_other``'s (the grid search's own designs when it searched (L1, L2) only)."""
+    """Objective and feasibility over the (L1, L2) grid of ``parts`` equal parts, flown by
+    ``evaluate``, the other variables at ``x_other``'s (designs already in its archive, e.g. the
+    grid search's on the same source, are not flown again)."""
     import xarray as xr
 
     from tailglide.optimize.search import grid_levels
