@@ -228,7 +228,7 @@ def test_cli_optimize_refuses_worker_counts_that_would_hang(tmp_path, workers):
     """A LocalCluster of no workers never runs a task: refused at once, nothing written."""
     r = CliRunner().invoke(app, ["optimize", "--out", str(tmp_path / "o"), "--workers", workers])
     assert r.exit_code == 2 and "Traceback" not in r.output
-    assert r.output.strip() == f"error: --workers = {workers}: allowed: a whole number in [1, 1e+09]"
+    assert r.output.strip() == f"error: --workers = {workers}: allowed: a whole number in [1, 1000000000]"
     assert not (tmp_path / "o").exists()
     with pytest.raises(CampaignError, match=f"workers = {workers}: allowed"):
         run_optimization(small(), workers=int(workers))

@@ -43,6 +43,13 @@ def user_errors(func):
     return wrapper
 
 
+def _bound(x: float) -> str:
+    """A bound as a user reads it: whole numbers in full (``1000000000``, not ``1e+09``)."""
+    if float(x).is_integer() and abs(x) < 1e15:
+        return str(int(x))
+    return f"{x:g}"
+
+
 class Number:
     """What a numeric option accepts: a finite number in a range (see :func:`numbers`).
 
@@ -69,11 +76,11 @@ class Number:
         unit = f" {self.unit}" if self.unit else ""
         if self.low is not None and self.high is not None:
             left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
-            return f"{kind} in {left}{self.low:g}, {self.high:g}{right}{unit}"
+            return f"{kind} in {left}{_bound(self.low)}, {_bound(self.high)}{right}{unit}"
         if self.low is not None:
-            return f"{kind} {'>' if self.low_open else '>='} {self.low:g}{unit}"
+            return f"{kind} {'>' if self.low_open else '>='} {_bound(self.low)}{unit}"
         if self.high is not None:
-            return f"{kind} {'<' if self.high_open else '<='} {self.high:g}{unit}"
+            return f"{kind} {'<' if self.high_open else '<='} {_bound(self.high)}{unit}"
         return kind + unit
 
     def accepts(self, value: float) -> bool:
