@@ -112,3 +112,15 @@ def test_tail_mfk_save_load_and_table(tail_model, tmp_path):
     assert table.cl.shape == (5, 25)
     with pytest.raises(AeroDataError, match="alpha_deg = 14.0 is outside"):
         again.predict(1.0, 0.0, 14.0, 50.0, 500.0)
+
+
+def test_error_table_without_nested_low_set_has_no_builtin_row(tail_model, recwarn):
+    """A low-fidelity set that lacks the CFD points (a user's own, not nested): the built-in row,
+    which needs the low-fidelity value at every CFD point, is left out, not filled with NaN (and no
+    'Mean of empty slice' warning)."""
+    n = tail_model.high.sizes["sample"]
+    low = tail_model.low.isel(sample=slice(0, -n))
+    model = MultiFidelitySurrogate.fit(low, tail_model.high, n_start=1)
+    assert set(model.errors.rows) == {"Kriging on the CFD samples", "multi-fidelity (MFK)"}
+    assert all(np.isfinite(v).all() for per in model.errors.rows.values() for v in per.values())
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]

@@ -293,8 +293,10 @@ def error_table(model: MultiFidelitySurrogate) -> ErrorTable:
                 m = fit_mfk(xl, yl[:, k], xh[train], yh[train, k], o, model.theta[k])
                 mfk[test, k] = m.predict_values(xh[test]).ravel()
     rows = {}
-    for name, pred in (("built-in 2-D model alone", builtin), ("Kriging on the CFD samples", kriging),
-                       ("multi-fidelity (MFK)", mfk)):
+    methods = [("Kriging on the CFD samples", kriging), ("multi-fidelity (MFK)", mfk)]
+    if np.isfinite(builtin).all():  # the built-in row only where every CFD point has its low-fidelity twin
+        methods.insert(0, ("built-in 2-D model alone", builtin))
+    for name, pred in methods:
         err = pred - yh
         rows[name] = {k: (float(np.sqrt(np.nanmean(err[:, i] ** 2))), float(np.nanmax(np.abs(err[:, i]))))
                       for i, k in enumerate(OUTPUTS)}
