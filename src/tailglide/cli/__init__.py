@@ -1,10 +1,10 @@
-"""Command line: ``tailglide simulate | aero | sweep | montecarlo | optimize | surrogate | cfd | gui``.
+"""Command line: ``tailglide simulate | aero | stability | sweep | montecarlo | optimize | surrogate | cfd | gui``.
 
 One module per command group, each calling the studies' public API; :mod:`~tailglide.cli.app`
 holds the Typer application and the user-error wrapper (one line, exit code 2, no traceback).
 """
 
-from tailglide.cli import cfd_campaign, flight, gui, montecarlo, sweep  # noqa: F401  (register their commands)
+from tailglide.cli import cfd_campaign, flight, gui, montecarlo, stability, sweep  # noqa: F401  (register their commands)
 from tailglide.cli.app import app, user_errors
 from tailglide.cli.cfd import cfd_app
 from tailglide.cli.optimize import optimize_command, surrogate_command

@@ -1,0 +1,158 @@
+"""Trim and stability report of a scenario (3-DOF): the steady glide, the static margin and the
+linear modes about it; optionally the duct's lateral-directional derivatives.
+
+The trim is the steady glide of the flown equations (:mod:`tailglide.flight.linear`) at the
+release height, the modes the eigenvalues of their Jacobian there. The static margin is taken at
+the trim from the slopes of the flown coefficients about the centre of gravity:
+h_n - h = -(dCm/dalpha) / (dCN/dalpha), CN = CL cos(alpha) + CD sin(alpha), and the neutral point
+lies that many chords aft of the cg.
+
+Examples
+--------
+>>> from tailglide.config import Scenario
+>>> r = stability_report(Scenario())
+>>> round(r.trim.alpha_deg, 3), round(r.trim.flight_path_deg, 1)
+(-0.0, -90.0)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from tailglide.config.scenario import Scenario
+from tailglide.flight.dynamics import air_and_coefficients
+from tailglide.flight.linear import (
+    SLOPE_WINDOW_RAD,
+    Mode,
+    TrimPoint,
+    cm_about_cg,
+    find_trims,
+    jacobian,
+    longitudinal_modes,
+)
+from tailglide.flight.setup import prepare
+
+
+@dataclass(frozen=True)
+class TrimSummary:
+    """The chosen steady glide in the units a reader wants (degrees at this edge)."""
+
+    alpha_deg: float
+    speed_m_s: float
+    flight_path_deg: float
+    pitch_deg: float
+    cl: float
+    cd: float
+    lift_to_drag: float
+    cm_alpha_per_rad: float
+    cn_alpha_per_rad: float
+    static_margin_c: float
+    neutral_point_x_m: float
+    residual: float
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """Trim and stability of one scenario.
+
+    ``trim`` is None when no statically stable steady glide exists in the table's angle range
+    (``reason`` says why); ``all_trims_deg`` lists every zero of Cm about the cg found there
+    (angle [deg], statically stable). ``lateral`` holds the lateral-directional derivatives when
+    asked for (:mod:`tailglide.aero.lateral`).
+    """
+
+    scenario_name: str
+    altitude_m: float
+    cg_m: tuple[float, float]
+    iy_kg_m2: float
+    table_alpha_range_deg: tuple[float, float]
+    all_trims_deg: tuple[tuple[float, bool], ...]
+    trim: TrimSummary | None
+    short_period: Mode | None
+    phugoid: Mode | None
+    jacobian: tuple[tuple[float, ...], ...] | None
+    reason: str
+    lateral: dict | None = None
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready data (complex eigenvalues as ``[re, im]``, NaN and inf as None)."""
+        def clean(v):
+            if isinstance(v, complex):
+                return [clean(v.real), clean(v.imag)]
+            if isinstance(v, float):
+                return v if math.isfinite(v) else None
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            if isinstance(v, (list, tuple)):
+                return [clean(x) for x in v]
+            return v
+
+        return clean(asdict(self))
+
+
+def _slopes_at_trim(setup, t: TrimPoint) -> tuple[float, float]:
+    """dCN/dalpha [1/rad] of the flown coefficients and dCm/dalpha about the cg at the trim."""
+    h, v, alt = SLOPE_WINDOW_RAD, t.speed_m_s, t.state[5]
+    cn = []
+    for a in (t.alpha_rad - h, t.alpha_rad + h):
+        out = air_and_coefficients(v * math.cos(a), v * math.sin(a), alt, *setup.model.kernel_args, 1.0, 1.0, 1.0, 0.0)
+        cn.append(out[4] * math.cos(a) + out[5] * math.sin(a))
+    cma = (cm_about_cg(setup.model, t.alpha_rad + h, v, alt) - cm_about_cg(setup.model, t.alpha_rad - h, v, alt)) / (2 * h)
+    return (cn[1] - cn[0]) / (2 * h), cma
+
+
+def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityReport:
+    """Trim, static margin and the longitudinal modes of ``scenario`` at its release height.
+
+    The trim chosen is the statically stable zero of Cm about the cg nearest alpha = 0 (other
+    zeros are listed); the release speed is the first guess of the trim speed (Reynolds number).
+    ``lateral``: also the duct's lateral-directional derivatives at the trim (built-in shapes).
+    """
+    setup = prepare(scenario)
+    dep = scenario.deployment
+    grid = setup.table.alpha_rad
+    trims = find_trims(setup.model, grid, dep.altitude_m, dep.speed_m_s)
+    stable = [t for t in trims if t.statically_stable]
+    lo, hi = math.degrees(grid[0]), math.degrees(grid[-1])
+    base = dict(scenario_name=scenario.name, altitude_m=float(dep.altitude_m),
+                cg_m=(float(setup.cg_m[0]), float(setup.cg_m[1])), iy_kg_m2=float(setup.iy_kg_m2),
+                table_alpha_range_deg=(lo, hi),
+                all_trims_deg=tuple((math.degrees(t.alpha_rad), t.statically_stable) for t in trims))
+    if not stable:
+        if trims:
+            reason = (f"Cm about the cg is zero only where it increases with alpha (statically unstable) in the "
+                      f"table's range {lo:g}...{hi:g} deg: no stable steady glide")
+        else:
+            ends = [cm_about_cg(setup.model, float(a), dep.speed_m_s, dep.altitude_m) for a in (grid[0], grid[-1])]
+            reason = (f"no trim in the table's angle range {lo:g}...{hi:g} deg: Cm about the cg runs from "
+                      f"{ends[0]:+.4f} to {ends[1]:+.4f} without a zero")
+        return StabilityReport(**base, trim=None, short_period=None, phugoid=None, jacobian=None, reason=reason)
+    t = stable[0]
+    cna, cma = _slopes_at_trim(setup, t)
+    margin = -cma / cna if cna > 0 else math.nan
+    summary = TrimSummary(
+        alpha_deg=math.degrees(t.alpha_rad), speed_m_s=t.speed_m_s, flight_path_deg=math.degrees(t.flight_path_rad),
+        pitch_deg=math.degrees(t.pitch_rad), cl=t.cl, cd=t.cd, lift_to_drag=t.lift_to_drag,
+        cm_alpha_per_rad=cma, cn_alpha_per_rad=cna, static_margin_c=margin,
+        neutral_point_x_m=float(setup.cg_m[0] + margin * scenario.shape.chord_m), residual=t.residual)
+    jac = jacobian(setup.model, t.state)
+    short, phugoid = longitudinal_modes(jac)
+    lat = None
+    if lateral:
+        from tailglide.aero.lateral import duct_lateral_derivatives
+
+        lat = duct_lateral_derivatives(scenario.shape.tail(), setup.cg_m, t.alpha_rad - _zero_lift_alpha(setup, t))
+    why = "stable steady glide found" if t.cl > 0 else (
+        "steady glide found with CL <= 0: a vertical dive (CL = 0) or an inverted glide back along the range")
+    return StabilityReport(**base, trim=summary, short_period=short, phugoid=phugoid,
+                           jacobian=tuple(tuple(float(x) for x in row) for row in jac), reason=why, lateral=lat)
+
+
+def _zero_lift_alpha(setup, t: TrimPoint) -> float:
+    """Zero-lift angle of the flown table at the trim's Reynolds number [rad] (linear near the trim)."""
+    h, v, alt = SLOPE_WINDOW_RAD, t.speed_m_s, t.state[5]
+    cl = [air_and_coefficients(v * math.cos(a), v * math.sin(a), alt, *setup.model.kernel_args, 1.0, 1.0, 1.0, 0.0)[4]
+          for a in (t.alpha_rad - h, t.alpha_rad + h)]
+    slope = (cl[1] - cl[0]) / (2 * h)
+    return t.alpha_rad - 0.5 * (cl[0] + cl[1]) / slope if slope > 0 else 0.0
