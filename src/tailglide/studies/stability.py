@@ -98,7 +98,8 @@ def _slopes_at_trim(setup, t: TrimPoint) -> tuple[float, float]:
     for a in (t.alpha_rad - h, t.alpha_rad + h):
         out = air_and_coefficients(v * math.cos(a), v * math.sin(a), alt, *setup.model.kernel_args, 1.0, 1.0, 1.0, 0.0)
         cn.append(out[4] * math.cos(a) + out[5] * math.sin(a))
-    cma = (cm_about_cg(setup.model, t.alpha_rad + h, v, alt) - cm_about_cg(setup.model, t.alpha_rad - h, v, alt)) / (2 * h)
+    model = setup.model
+    cma = (cm_about_cg(model, t.alpha_rad + h, v, alt) - cm_about_cg(model, t.alpha_rad - h, v, alt)) / (2 * h)
     return (cn[1] - cn[0]) / (2 * h), cma
 
 
