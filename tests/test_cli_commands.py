@@ -178,6 +178,29 @@ def test_sweep_console_script_with_short_lists(tmp_path):
     assert "485.9" in r.stdout
 
 
+@covers("stability")
+def test_stability_console_script_text_json_and_no_trim(tmp_path):
+    # README: the baseline trims in a vertical dive; the cg-below variant glides; NACA4412 has no trim
+    p = console("stability", "--lateral")
+    text = clean(p)
+    assert p.returncode == 0, text
+    assert re.search(r"trim speed\s+124\.38 m/s", text) and re.search(r"glide angle\s+-90\.00 deg", text)
+    assert re.search(r"Cn_beta\s+\+0\.352", text) and re.search(r"Cl_p\s+-0\.288", text)
+    glider = write_toml(tmp_path / "g.toml", "[mass]\ncg_z_m = -0.1\nstatic_margin_c = 0.03\n")
+    r = runner.invoke(app, ["stability", str(glider), "--json"])
+    assert r.exit_code == 0, clean(r)
+    report = json.loads(r.output)
+    assert round(report["trim"]["alpha_deg"], 3) == 4.493 and round(report["trim"]["lift_to_drag"], 3) == 6.390
+    assert report["phugoid"]["oscillatory"] and report["lateral"] is None
+    cambered = write_toml(tmp_path / "c.toml", '[shape]\nairfoil = "4412"\n')
+    r = runner.invoke(app, ["stability", str(cambered)])
+    assert r.exit_code == 0, clean(r)
+    assert "NO TRIM" in r.output and "-20...30 deg" in r.output
+    bad = write_toml(tmp_path / "b.toml", "[mass]\nmass_kg = 0.0\n")
+    r = runner.invoke(app, ["stability", str(bad)])
+    assert r.exit_code == 2 and "mass_kg" in r.output and "Traceback" not in r.output
+
+
 # -- campaigns ------------------------------------------------------------------------------------
 SHORT = "[solver]\noutput_interval_s = 0.5\n"
 

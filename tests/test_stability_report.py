@@ -1,0 +1,77 @@
+"""The stability report (tailglide.studies.stability) and the README's table of it, number by number
+at the README's precision; the physics behind the numbers is tested in test_stability_modes.py and
+test_lateral.py."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tailglide.config import Scenario
+from tailglide.studies.simulate import simulate
+from tailglide.studies.stability import stability_report
+
+GLIDER = {"mass": {"cg_z_m": -0.1, "static_margin_c": 0.03}}
+OPTIMUM = {"shape": {"l1_c": 0.389, "l2_c": -0.848}}
+CAMBERED = {"shape": {"airfoil": "4412"}}
+
+
+def _r(x, n):
+    return round(x, n) + 0.0
+
+
+def test_readme_baseline_row_and_lateral_derivatives():
+    r = stability_report(Scenario(), lateral=True)
+    t, sp, ph = r.trim, r.short_period, r.phugoid
+    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2), _r(t.cl, 4)) == (0.0, 124.38, -90.0, 0.0)
+    assert _r(t.static_margin_c, 4) == 0.1115
+    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (38.13, 0.1733)
+    assert not ph.oscillatory
+    assert sorted(_r(e.real, 5 if abs(e.real) < 0.1 else 4) for e in ph.eigenvalues) == [-0.1471, -0.07715]
+    lat = r.lateral
+    assert [_r(lat[k], 3) for k in ("CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cn_r", "CY_r")] == \
+        [-3.948, 0.0, 0.352, -0.288, -1.870, 5.610]
+    for k in ("Cn_p", "Cl_r", "CY_p"):
+        assert abs(lat[k]) < 1e-9
+
+
+def test_readme_gliding_variant_row():
+    r = stability_report(Scenario().replace(**GLIDER), lateral=True)
+    t, sp, ph = r.trim, r.short_period, r.phugoid
+    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (4.493, 38.71, -8.89)
+    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (0.2770, 6.390, 0.0939)
+    assert (_r(sp.natural_frequency_rad_s, 3), _r(sp.damping_ratio, 4)) == (9.347, 0.2016)
+    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.3751, 0.1414, 16.92)
+    assert (_r(r.lateral["Cl_beta"], 2), _r(r.lateral["Cl_p"], 2)) == (-1.98, -2.26)
+
+
+def test_readme_gliding_variant_flights():
+    """README: released at its trim the variant covers 376 m and loses 54 m in 10 s; released at
+    60 m/s and 8 deg it is at 576 m at T_b."""
+    glide = simulate(Scenario().replace(deployment={"speed_m_s": 38.7, "posture_deg": -4.4, "flight_path_deg": -8.9},
+                                        **GLIDER))
+    assert round(glide.attrs["range_at_crossing_m"]) == 376
+    assert round(500.0 - glide.attrs["height_at_crossing_m"]) == 54
+    zoom = simulate(Scenario().replace(**GLIDER))
+    assert round(zoom.attrs["height_at_crossing_m"]) == 576
+
+
+def test_readme_optimum_and_cambered_rows():
+    r = stability_report(Scenario().replace(**OPTIMUM))
+    t, sp, ph = r.trim, r.short_period, r.phugoid
+    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (-0.897, 72.51, -166.11)
+    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (-0.0776, -4.045, 0.1026)
+    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (14.83, 0.1834)
+    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.1830, 0.2487, 35.45)
+    c = stability_report(Scenario().replace(**CAMBERED))
+    assert c.trim is None and c.short_period is None and c.all_trims_deg == ()
+    assert "no trim in the table's angle range -20...30 deg" in c.reason
+    assert "-0.0856 to -0.4869" in c.reason
+
+
+def test_report_json_is_plain_data():
+    d = json.loads(json.dumps(stability_report(Scenario()).to_dict()))
+    assert d["trim"]["speed_m_s"] == pytest.approx(124.38, abs=0.005)
+    assert d["phugoid"]["period_s"] is None  # not oscillatory: inf is written as null
+    assert len(d["jacobian"]) == 4 and len(d["short_period"]["eigenvalues"][0]) == 2
