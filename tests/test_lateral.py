@@ -105,3 +105,12 @@ def test_directional_stability_grows_as_the_cg_moves_forward():
     b = duct_lateral_derivatives(tail, (-0.05, 0.0), 0.05)
     assert b["CY_beta"] == pytest.approx(a["CY_beta"], rel=1e-9)
     assert b["Cn_beta"] - a["Cn_beta"] == pytest.approx(-a["CY_beta"] * 0.02 / tail.span_m, rel=1e-6)
+
+
+def test_duct_derivatives_converge_with_the_lattice():
+    """Discretisation: the README's lattice (16, 32, 16) against one 1.5 times finer: the main
+    derivatives of the baseline agree to 0.3 %."""
+    a = duct_lateral_derivatives(DuctedTail(), (-0.03, 0.0), 0.0)
+    b = duct_lateral_derivatives(DuctedTail(), (-0.03, 0.0), 0.0, lattice=(24, 48, 24))
+    for name in ("CY_beta", "Cn_beta", "Cl_p", "Cn_r", "CY_r"):
+        assert a[name] == pytest.approx(b[name], rel=3e-3), name

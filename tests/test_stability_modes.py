@@ -23,6 +23,8 @@ GLIDER = {"mass": {"cg_z_m": -0.1, "static_margin_c": 0.03}}
 #: Start height of the integrated checks [m]: in frozen air the height does not enter the dynamics,
 #: and the baseline's dive at ~124 m/s would reach the ground from 500 m in 4 s.
 HIGH_START_M = 5000.0
+#: The baseline with its cg 0.1 c behind the neutral point (statically unstable).
+AFT_CG = {"mass": {"static_margin_c": -0.1}}
 
 
 def _frozen(**sections) -> Scenario:
@@ -30,13 +32,17 @@ def _frozen(**sections) -> Scenario:
     return Scenario().replace(environment={"atmosphere": "frozen"}, **sections)
 
 
-def _trim_and_modes(scenario):
+def _trim_and_modes(scenario, *, stable_only: bool = True):
     setup = prepare(scenario)
     trim = find_trims(setup.model, setup.table.alpha_rad, scenario.deployment.altitude_m,
                       scenario.deployment.speed_m_s)
-    stable = [t for t in trim if t.statically_stable][0]
-    jac = jacobian(setup.model, stable.state)
-    return setup, stable, jac, longitudinal_modes(jac)
+    chosen = [t for t in trim if t.statically_stable or not stable_only][0]
+    jac = jacobian(setup.model, chosen.state)
+    return setup, chosen, jac, longitudinal_modes(jac)
+
+
+def _trim_and_modes_any(scenario):
+    return _trim_and_modes(scenario, stable_only=False)
 
 
 @pytest.mark.parametrize("sections", [{}, GLIDER], ids=["baseline", "glider"])
@@ -66,6 +72,24 @@ def test_symmetric_duct_trims_at_zero_lift_in_a_vertical_dive():
     assert trim.speed_m_s == pytest.approx(math.sqrt(2 * G / (rho * 0.04 * trim.cd)), rel=1e-12)
 
 
+def _short_period_approximation(sections):
+    """The classical two-state (w, q) short-period matrix from the table's slopes about the cg."""
+    sc = _frozen(**sections)
+    setup, trim, _, (short, _) = _trim_and_modes_any(sc)
+    table = setup.table.with_moment_reference(np.asarray(setup.cg_m))
+    v, a, h = trim.speed_m_s, trim.alpha_rad, math.radians(0.5)
+    air = AtmosphereTable.frozen_at(500.0)
+    rho = air.density_kg_m3[0]
+    re = rho * v * 0.2 / air.dynamic_viscosity_pa_s[0]
+    cl, cd, cm = table.coefficients(np.array([a - h, a, a + h]), np.full(3, re))
+    cla, cma = (cl[2] - cl[0]) / (2 * h), (cm[2] - cm[0]) / (2 * h)
+    s, c, m, iy = 0.04, 0.2, 1.0, setup.iy_kg_m2
+    z_w = -rho * v * s * (cla + cd[1]) / (2 * m)
+    m_w = rho * v * s * c * cma / (2 * iy)
+    m_q = rho * v * s * c * c * table.cmq_per_rad / (4 * iy)
+    return np.array([[z_w, v], [m_w, m_q]]), short
+
+
 @pytest.mark.parametrize("sections", [{}, GLIDER], ids=["baseline", "glider"])
 def test_short_period_against_the_classical_approximation(sections):
     """Reference: the short-period approximation (Etkin & Reid, Dynamics of Flight, sec. 6.4;
@@ -73,23 +97,24 @@ def test_short_period_against_the_classical_approximation(sections):
     Z_w = -rho V S (CL_a + CD) / 2m, M_w = rho V S c Cm_a / 2 I_y, M_q = rho V S c^2 Cm_q / 4 I_y,
     omega^2 = Z_w M_q - V M_w, 2 zeta omega = -(Z_w + M_q); the slopes from the table about the cg.
     Tolerance 3 % on omega and 10 % on zeta (the approximation drops the speed and pitch coupling)."""
-    sc = _frozen(**sections)
-    setup, trim, _, (short, _) = _trim_and_modes(sc)
-    table = setup.table.with_moment_reference(np.asarray(setup.cg_m))
-    v, a, h = trim.speed_m_s, trim.alpha_rad, math.radians(0.5)
-    rho = AtmosphereTable.frozen_at(500.0).density_kg_m3[0]
-    re = rho * v * 0.2 / AtmosphereTable.frozen_at(500.0).dynamic_viscosity_pa_s[0]
-    cl, cd, cm = table.coefficients(np.array([a - h, a, a + h]), np.full(3, re))
-    cla, cma = (cl[2] - cl[0]) / (2 * h), (cm[2] - cm[0]) / (2 * h)
-    s, c, m, iy = 0.04, 0.2, 1.0, setup.iy_kg_m2
-    z_w = -rho * v * s * (cla + cd[1]) / (2 * m)
-    m_w = rho * v * s * c * cma / (2 * iy)
-    m_q = rho * v * s * c * c * table.cmq_per_rad / (4 * iy)
-    omega = math.sqrt(z_w * m_q - v * m_w)
-    zeta = -(z_w + m_q) / (2 * omega)
+    approx, short = _short_period_approximation(sections)
+    omega = math.sqrt(np.linalg.det(approx))
+    zeta = -np.trace(approx) / (2 * omega)
     assert short.oscillatory
     assert short.natural_frequency_rad_s == pytest.approx(omega, rel=0.03)
     assert short.damping_ratio == pytest.approx(zeta, rel=0.10)
+
+
+def test_unstable_cg_diverges_at_the_short_period_approximation_rate():
+    """A cg 0.1 c behind the neutral point: the equilibrium at alpha = 0 is statically unstable, the
+    short period splits into a growing and a decaying real root; both within 3 % of the two-state
+    approximation's (same reference as above), and the time to double is ln 2 / the growing root."""
+    approx, short = _short_period_approximation(AFT_CG)
+    expected = np.sort(np.linalg.eigvals(approx).real)
+    got = np.sort([e.real for e in short.eigenvalues])
+    assert not short.oscillatory and got[1] > 0 and np.isnan(short.time_to_half_s)
+    assert got == pytest.approx(expected, rel=0.03)
+    assert short.time_to_double_s == pytest.approx(math.log(2) / got[1], rel=1e-12)
 
 
 def _stiff_glider(pitch_stiffness_per_rad: float, lift_to_drag: float) -> FlightModel:

@@ -31,7 +31,7 @@ def test_readme_baseline_row_and_lateral_derivatives():
     assert sorted(_r(e.real, 5 if abs(e.real) < 0.1 else 4) for e in ph.eigenvalues) == [-0.1471, -0.07715]
     lat = r.lateral
     assert [_r(lat[k], 3) for k in ("CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cn_r", "CY_r")] == \
-        [-3.948, 0.0, 0.352, -0.288, -1.870, 5.610]
+        [-3.928, 0.0, 0.348, -0.286, -1.874, 5.586]
     for k in ("Cn_p", "Cl_r", "CY_p"):
         assert abs(lat[k]) < 1e-9
 
@@ -43,7 +43,9 @@ def test_readme_gliding_variant_row():
     assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (0.2770, 6.390, 0.0939)
     assert (_r(sp.natural_frequency_rad_s, 3), _r(sp.damping_ratio, 4)) == (9.347, 0.2016)
     assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.3751, 0.1414, 16.92)
-    assert (_r(r.lateral["Cl_beta"], 2), _r(r.lateral["Cl_p"], 2)) == (-1.98, -2.26)
+    lat = r.lateral
+    assert (_r(lat["Cl_beta"], 2), _r(lat["Cl_p"], 2), _r(lat["Cn_beta"], 3)) == (-1.96, -2.25, 0.073)
+    assert lat["CL"] == pytest.approx(t.cl, rel=0.01)  # the lattice carries the trim's lift
 
 
 def test_readme_gliding_variant_flights():
@@ -75,3 +77,12 @@ def test_report_json_is_plain_data():
     assert d["trim"]["speed_m_s"] == pytest.approx(124.38, abs=0.005)
     assert d["phugoid"]["period_s"] is None  # not oscillatory: inf is written as null
     assert len(d["jacobian"]) == 4 and len(d["short_period"]["eigenvalues"][0]) == 2
+
+
+def test_readme_aft_cg_shows_the_unstable_equilibrium():
+    """README: with the cg 0.1 c behind the neutral point the report shows the unstable equilibrium
+    at alpha = 0 and its short-period divergence, doubling in 0.021 s."""
+    r = stability_report(Scenario().replace(mass={"static_margin_c": -0.1}))
+    assert r.all_trims_deg == ((r.trim.alpha_deg, False),) and "no statically stable trim" in r.reason
+    assert r.trim.cm_alpha_per_rad > 0 and not r.short_period.stable
+    assert round(r.short_period.time_to_double_s, 3) == 0.021

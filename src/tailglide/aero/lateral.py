@@ -18,7 +18,8 @@ C_n = N / (qbar S b); rates as p b / 2V, q c / 2V, r b / 2V. Derivatives are cen
 
 The lattice is flat (camber and thickness are not in it): the angle of attack given is the angle
 above zero lift, so the lift-dependent terms (C_lbeta of a lifting wing, C_np, C_lr) carry the
-lattice's own lift there; the report passes the trim's CL / CL_alpha.
+lattice's own lift there; the report asks for the angle at which the lattice carries the trim's CL.
+The lattice is inviscid: profile drag's share of the yaw damping is not in C_n_r.
 """
 
 from __future__ import annotations
@@ -87,15 +88,31 @@ def stability_derivatives(lattice: Lattice, reference_m, alpha_rad: float, *, ar
     return out
 
 
-def duct_lateral_derivatives(tail: DuctedTail, cg_m, alpha_rad: float, *, n_chord: int = 8, n_span: int = 16,
-                             n_plate: int = 8) -> dict[str, float]:
+#: Default lattice of :func:`duct_lateral_derivatives` (chordwise, spanwise, per plate): 1.5 times
+#: finer moves C_Y_beta, C_n_beta, C_l_p, C_n_r, C_Y_r of the baseline by < 0.3 % (0.7 s a solve).
+LATTICE = (16, 32, 16)
+
+
+def duct_lateral_derivatives(tail: DuctedTail, cg_m, alpha_rad: float | None = None, *,
+                             lift_coefficient: float | None = None, lattice: tuple[int, int, int] = LATTICE,
+                             ) -> dict[str, float]:
     """Lateral-directional derivatives of ``tail`` about its centre of gravity ``cg_m`` (x, z in the
-    tail frame) [1/rad], at ``alpha_rad`` above zero lift, from the box lattice with both side
-    plates. Keys: :data:`DERIVATIVES`, ``CL``, ``CL_alpha`` and ``alpha_lattice_deg``."""
-    lattice = box_lattice(tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m, side_plates=True,
-                          n_chord=n_chord, n_span=n_span, n_plate=n_plate)
+    tail frame) [1/rad], from the box lattice with both side plates, at ``alpha_rad`` above zero
+    lift or, with ``lift_coefficient``, at the lattice angle that carries that CL (on S = b c).
+    Keys: :data:`DERIVATIVES`, ``CL``, ``CL_alpha`` and ``alpha_lattice_deg``."""
+    if (alpha_rad is None) == (lift_coefficient is None):
+        raise ValueError("give exactly one of alpha_rad and lift_coefficient")
+    n_chord, n_span, n_plate = lattice
+    if lift_coefficient is not None:
+        from tailglide.aero.vlm import box_wing
+
+        slope = box_wing(tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m, side_plates=True, n_chord=n_chord,
+                         n_span=n_span, n_plate=n_plate).lift_slope_total_per_rad
+        alpha_rad = lift_coefficient / slope
+    mesh = box_lattice(tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m, side_plates=True,
+                       n_chord=n_chord, n_span=n_span, n_plate=n_plate)
     ref = np.array([cg_m[0], 0.0, cg_m[1]], dtype=float)
-    out = stability_derivatives(lattice, ref, alpha_rad, area_m2=tail.reference_area_m2, span_m=tail.span_m,
+    out = stability_derivatives(mesh, ref, float(alpha_rad), area_m2=tail.reference_area_m2, span_m=tail.span_m,
                                 chord_m=tail.chord_m)
     out["alpha_lattice_deg"] = math.degrees(alpha_rad)
     return out

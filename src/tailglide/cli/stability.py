@@ -62,8 +62,7 @@ def format_report(r) -> str:
     if r.lateral is not None:
         lines.append("lateral-directional derivatives of the duct (vortex lattice, body axes, about the cg; "
                      "per rad, rates as p b/2V, r b/2V):")
-        lines += [f"  {k:<18}{_num(v + 0.0, '+.4f').replace('-0.0000', '+0.0000')}"
-                  for k, v in r.lateral.items() if k.startswith("C")]
+        lines += [f"  {k:<18}{round(v, 4) + 0.0:+.4f}" for k, v in r.lateral.items() if k.startswith("C")]
     return "\n".join(lines)
 
 

@@ -56,9 +56,10 @@ class TrimSummary:
 class StabilityReport:
     """Trim and stability of one scenario.
 
-    ``trim`` is None when no statically stable steady glide exists in the table's angle range
-    (``reason`` says why); ``all_trims_deg`` lists every zero of Cm about the cg found there
-    (angle [deg], statically stable). ``lateral`` holds the lateral-directional derivatives when
+    ``trim`` is the statically stable steady glide nearest alpha = 0, else the unstable equilibrium
+    nearest alpha = 0 (its modes then show the divergence), and None when Cm about the cg has no
+    zero in the table's angle range; ``reason`` says which. ``all_trims_deg`` lists every zero
+    found there (angle [deg], statically stable). ``lateral`` holds the lateral-directional derivatives when
     asked for (:mod:`tailglide.aero.lateral`).
     """
 
@@ -107,8 +108,9 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
     """Trim, static margin and the longitudinal modes of ``scenario`` at its release height.
 
     The trim chosen is the statically stable zero of Cm about the cg nearest alpha = 0 (other
-    zeros are listed); the release speed is the first guess of the trim speed (Reynolds number).
-    ``lateral``: also the duct's lateral-directional derivatives at the trim (built-in shapes).
+    zeros are listed; without a stable one, the unstable one nearest alpha = 0); the release speed
+    is the first guess of the trim speed (Reynolds number). ``lateral``: also the duct's
+    lateral-directional derivatives of the scenario's shape, at the trim's CL.
     """
     setup = prepare(scenario)
     dep = scenario.deployment
@@ -120,16 +122,12 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
                 cg_m=(float(setup.cg_m[0]), float(setup.cg_m[1])), iy_kg_m2=float(setup.iy_kg_m2),
                 table_alpha_range_deg=(lo, hi),
                 all_trims_deg=tuple((math.degrees(t.alpha_rad), t.statically_stable) for t in trims))
-    if not stable:
-        if trims:
-            reason = (f"Cm about the cg is zero only where it increases with alpha (statically unstable) in the "
-                      f"table's range {lo:g}...{hi:g} deg: no stable steady glide")
-        else:
-            ends = [cm_about_cg(setup.model, float(a), dep.speed_m_s, dep.altitude_m) for a in (grid[0], grid[-1])]
-            reason = (f"no trim in the table's angle range {lo:g}...{hi:g} deg: Cm about the cg runs from "
-                      f"{ends[0]:+.4f} to {ends[1]:+.4f} without a zero")
+    if not trims:
+        ends = [cm_about_cg(setup.model, float(a), dep.speed_m_s, dep.altitude_m) for a in (grid[0], grid[-1])]
+        reason = (f"no trim in the table's angle range {lo:g}...{hi:g} deg: Cm about the cg runs from "
+                  f"{ends[0]:+.4f} to {ends[1]:+.4f} without a zero")
         return StabilityReport(**base, trim=None, short_period=None, phugoid=None, jacobian=None, reason=reason)
-    t = stable[0]
+    t = stable[0] if stable else trims[0]
     cna, cma = _slopes_at_trim(setup, t)
     margin = -cma / cna if cna > 0 else math.nan
     summary = TrimSummary(
@@ -143,17 +141,13 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
     if lateral:
         from tailglide.aero.lateral import duct_lateral_derivatives
 
-        lat = duct_lateral_derivatives(scenario.shape.tail(), setup.cg_m, t.alpha_rad - _zero_lift_alpha(setup, t))
-    why = "stable steady glide found" if t.cl > 0 else (
-        "steady glide found with CL <= 0: a vertical dive (CL = 0) or an inverted glide back along the range")
+        lat = duct_lateral_derivatives(scenario.shape.tail(), setup.cg_m, lift_coefficient=t.cl)
+    if not stable:
+        why = (f"no statically stable trim in the table's range {lo:g}...{hi:g} deg: the equilibrium nearest "
+               "alpha = 0 is shown, where Cm about the cg increases with alpha (the cg is behind the neutral point)")
+    elif t.cl > 0:
+        why = "stable steady glide found"
+    else:
+        why = "steady glide found with CL <= 0: a vertical dive (CL = 0) or an inverted glide back along the range"
     return StabilityReport(**base, trim=summary, short_period=short, phugoid=phugoid,
                            jacobian=tuple(tuple(float(x) for x in row) for row in jac), reason=why, lateral=lat)
-
-
-def _zero_lift_alpha(setup, t: TrimPoint) -> float:
-    """Zero-lift angle of the flown table at the trim's Reynolds number [rad] (linear near the trim)."""
-    h, v, alt = SLOPE_WINDOW_RAD, t.speed_m_s, t.state[5]
-    cl = [air_and_coefficients(v * math.cos(a), v * math.sin(a), alt, *setup.model.kernel_args, 1.0, 1.0, 1.0, 0.0)[4]
-          for a in (t.alpha_rad - h, t.alpha_rad + h)]
-    slope = (cl[1] - cl[0]) / (2 * h)
-    return t.alpha_rad - 0.5 * (cl[0] + cl[1]) / slope if slope > 0 else 0.0
