@@ -86,3 +86,21 @@ def test_readme_aft_cg_shows_the_unstable_equilibrium():
     assert r.all_trims_deg == ((r.trim.alpha_deg, False),) and "no statically stable trim" in r.reason
     assert r.trim.cm_alpha_per_rad > 0 and not r.short_period.stable
     assert round(r.short_period.time_to_double_s, 3) == 0.021
+
+
+def test_user_table_without_a_zero_of_cm_has_no_trim(tmp_path):
+    """A user's table over -5...5 deg whose Cm stays negative: the report says there is no trim in
+    that range (and does not extrapolate beyond it)."""
+    rows = ["alpha_deg,CL,CD,Cm"] + [f"{a},{0.07 * a:.4f},0.02,{-0.1 - 0.005 * a:.4f}" for a in range(-5, 6)]
+    table = tmp_path / "t.csv"
+    table.write_text("\n".join(rows) + "\n")
+    sc = Scenario().replace(aero={"source": "table", "table": str(table), "cmq_per_rad": -1.0})
+    r = stability_report(sc)
+    assert r.trim is None and r.table_alpha_range_deg == pytest.approx((-5.0, 5.0))
+    assert "no trim in the table's angle range -5...5 deg" in r.reason
+
+
+def test_the_note_names_the_kind_of_steady_state():
+    assert "vertical dive" in stability_report(Scenario()).reason
+    assert "inverted" in stability_report(Scenario().replace(**OPTIMUM)).reason
+    assert stability_report(Scenario().replace(**GLIDER)).reason == "stable steady glide found"

@@ -33,6 +33,9 @@ from tailglide.flight.linear import (
 )
 from tailglide.flight.setup import prepare
 
+#: |CL| at the trim below which the report calls it a zero-lift dive.
+ZERO_LIFT = 1e-6
+
 
 @dataclass(frozen=True)
 class TrimSummary:
@@ -145,9 +148,11 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
     if not stable:
         why = (f"no statically stable trim in the table's range {lo:g}...{hi:g} deg: the equilibrium nearest "
                "alpha = 0 is shown, where Cm about the cg increases with alpha (the cg is behind the neutral point)")
+    elif abs(t.cl) <= ZERO_LIFT:
+        why = "trims at zero lift: the steady state is a vertical dive at the terminal speed, not a glide"
     elif t.cl > 0:
         why = "stable steady glide found"
     else:
-        why = "steady glide found with CL <= 0: a vertical dive (CL = 0) or an inverted glide back along the range"
+        why = "trims at CL < 0: the steady glide is inverted and goes back along the range (glide angle < -90 deg)"
     return StabilityReport(**base, trim=summary, short_period=short, phugoid=phugoid,
                            jacobian=tuple(tuple(float(x) for x in row) for row in jac), reason=why, lateral=lat)
