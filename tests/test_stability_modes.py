@@ -23,6 +23,8 @@ GLIDER = {"mass": {"cg_z_m": -0.1, "static_margin_c": 0.03}}
 #: Start height of the integrated checks [m]: in frozen air the height does not enter the dynamics,
 #: and the baseline's dive at ~124 m/s would reach the ground from 500 m in 4 s.
 HIGH_START_M = 5000.0
+#: The paper's optimum shape, which trims at CL < 0 (an inverted glide back along the range).
+OPTIMUM = {"shape": {"l1_c": 0.389, "l2_c": -0.848}}
 #: The baseline with its cg 0.1 c behind the neutral point (statically unstable).
 AFT_CG = {"mass": {"static_margin_c": -0.1}}
 
@@ -45,7 +47,7 @@ def _trim_and_modes_any(scenario):
     return _trim_and_modes(scenario, stable_only=False)
 
 
-@pytest.mark.parametrize("sections", [{}, GLIDER], ids=["baseline", "glider"])
+@pytest.mark.parametrize("sections", [{}, GLIDER, OPTIMUM], ids=["baseline", "glider", "inverted"])
 def test_trim_is_a_fixed_point_of_the_integrated_flight(sections):
     """Reference: the batch RK4 integrator, flown from the trim for 5 s, keeps u, w, q, theta."""
     setup, trim, _, _ = _trim_and_modes(_frozen(**sections))
@@ -153,7 +155,7 @@ def test_glider_phugoid_near_lanchester():
     assert phugoid.natural_frequency_rad_s == pytest.approx(math.sqrt(2) * G / trim.speed_m_s, rel=0.06)
 
 
-@pytest.mark.parametrize("sections", [{}, GLIDER], ids=["baseline", "glider"])
+@pytest.mark.parametrize("sections", [{}, GLIDER, OPTIMUM], ids=["baseline", "glider", "inverted"])
 def test_eigenvalues_against_a_fit_of_the_simulated_small_disturbance_response(sections):
     """Second method: fly four small disturbances of the trim with the batch RK4 integrator, fit the
     discrete transition matrix x_{k+1} = A x_k of the deviations (u, w, q, theta) by least squares

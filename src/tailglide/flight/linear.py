@@ -118,7 +118,8 @@ def glide_speed_m_s(model: FlightModel, alpha_rad: float, speed_m_s: float, alti
     """V = sqrt(2 m g / (rho S sqrt(CL^2 + CD^2))) with the coefficients at ``speed_m_s``'s Re [m/s]."""
     rho, cl, cd = _coefficients(model, alpha_rad, speed_m_s, altitude_m)
     p = model.params
-    return math.sqrt(2.0 * p[P_G] / (p[P_INV_MASS] * rho * p[P_AREA] * math.hypot(cl, cd)))
+    force = math.hypot(cl, cd)
+    return math.sqrt(2.0 * p[P_G] / (p[P_INV_MASS] * rho * p[P_AREA] * force)) if force > 0 else math.inf
 
 
 def _roots(model: FlightModel, alpha_grid: np.ndarray, speed: float, altitude: float) -> list[float]:
@@ -149,7 +150,8 @@ def _equilibrium(model: FlightModel, alpha: float, speed: float, altitude: float
 def find_trims(model: FlightModel, alpha_grid_rad: np.ndarray, altitude_m: float,
                speed_guess_m_s: float) -> list[TrimPoint]:
     """Every steady glide whose angle of attack lies in ``alpha_grid_rad`` (the table's grid),
-    sorted by |alpha|; empty when Cm about the cg has no zero there.
+    sorted by |alpha|; empty when Cm about the cg has no zero there (a zero where CL = CD = 0
+    holds no weight and is left out).
 
     The Reynolds number follows the trim speed: roots are found at ``speed_guess_m_s``, then each
     is re-found at its own glide speed until the speed settles (at most :data:`SPEED_ITERATIONS` times).
@@ -157,6 +159,8 @@ def find_trims(model: FlightModel, alpha_grid_rad: np.ndarray, altitude_m: float
     grid = np.asarray(alpha_grid_rad, dtype=float)
     trims = []
     for alpha in _roots(model, grid, speed_guess_m_s, altitude_m):
+        if not math.isfinite(glide_speed_m_s(model, alpha, speed_guess_m_s, altitude_m)):
+            continue  # CL = CD = 0 there: no aerodynamic force can hold the weight
         speed = speed_guess_m_s
         for _ in range(SPEED_ITERATIONS):
             new_speed = glide_speed_m_s(model, alpha, speed, altitude_m)
@@ -177,7 +181,9 @@ def find_trims(model: FlightModel, alpha_grid_rad: np.ndarray, altitude_m: float
 
 def jacobian(model: FlightModel, state) -> np.ndarray:
     """d(du, dw, dq, dtheta)/dt over (u, w, q, theta) at ``state`` (u, w, q, theta, x, h), by
-    central differences of the compiled right-hand side, height held [SI units of each entry]."""
+    central differences of the compiled right-hand side, height held [SI units of each entry].
+    At a node of the table's angle grid (where the interpolated coefficients have a kink) this is
+    the mean of the slopes on either side."""
     y = np.asarray(state, dtype=float)
     v = max(math.hypot(y[0], y[1]), 1e-6)
     steps = (1e-6 * v, 1e-6 * v, 1e-6 * v / model.params[P_CHORD], 1e-6)
