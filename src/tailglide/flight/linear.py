@@ -18,11 +18,11 @@ point of the flown equations. A table whose Cm has no zero in its angle range ha
 trim: :func:`find_trims` returns none and the caller must say so.
 
 **Modes.** :func:`jacobian` is the 4 x 4 Jacobian of (du, dw, dq, dtheta)/dt over (u, w, q, theta)
-at the trim, by central differences of :func:`~tailglide.flight.dynamics.derivatives` (height held,
+at the trim, from central differences of :func:`~tailglide.flight.dynamics.derivatives` (height held,
 so the density gradient is left out; exact for ``atmosphere = "frozen"``). Its eigenvalues split
 into the two fastest (short period) and the two slowest (phugoid); :func:`classify_mode` gives
 each pair's natural frequency, damping ratio, period and time to half (or double) amplitude.
-:mod:`tailglide.flight.stability` is the time-step rule and uses the (u, w, q) block only.
+:mod:`tailglide.flight.stability` is the time-step rule; its (u, w, q) block is reused here.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from scipy.optimize import brentq
 
 from tailglide.flight.dynamics import P_AREA, P_CHORD, P_G, P_INV_IY, P_INV_MASS, FlightModel, air_and_coefficients
 from tailglide.flight.dynamics import derivatives as _rhs
+from tailglide.flight.stability import rate_jacobian
 
 #: Angle window for the static slopes at the trim (lift slope, neutral point) [rad].
 SLOPE_WINDOW_RAD = math.radians(0.5)
@@ -180,21 +181,18 @@ def find_trims(model: FlightModel, alpha_grid_rad: np.ndarray, altitude_m: float
 
 
 def jacobian(model: FlightModel, state) -> np.ndarray:
-    """d(du, dw, dq, dtheta)/dt over (u, w, q, theta) at ``state`` (u, w, q, theta, x, h), by
-    central differences of the compiled right-hand side, height held [SI units of each entry].
-    At a node of the table's angle grid (where the interpolated coefficients have a kink) this is
-    the mean of the slopes on either side."""
+    """d(du, dw, dq, dtheta)/dt over (u, w, q, theta) at ``state`` (u, w, q, theta, x, h), height
+    held [SI units of each entry]: the (u, w, q) block is the time-step rule's
+    :func:`~tailglide.flight.stability.rate_jacobian` (central differences of the compiled
+    right-hand side; at a node of the table's angle grid, where the interpolated coefficients have
+    a kink, the mean of the slopes on either side), the theta column the weight's components
+    (-g cos theta, -g sin theta, 0), and dtheta/dt = q."""
     y = np.asarray(state, dtype=float)
-    v = max(math.hypot(y[0], y[1]), 1e-6)
-    steps = (1e-6 * v, 1e-6 * v, 1e-6 * v / model.params[P_CHORD], 1e-6)
-    jac = np.empty((4, 4))
-    for j, d in enumerate(steps):
-        lo, hi = y.copy(), y.copy()
-        lo[j] -= d
-        hi[j] += d
-        f_hi = _rhs(hi[0], hi[1], hi[2], hi[3], hi[5], *model.kernel_args, 1.0, 1.0, 1.0, 0.0)
-        f_lo = _rhs(lo[0], lo[1], lo[2], lo[3], lo[5], *model.kernel_args, 1.0, 1.0, 1.0, 0.0)
-        jac[:, j] = (np.asarray(f_hi[:4]) - np.asarray(f_lo[:4])) / (2.0 * d)
+    g, theta = model.params[P_G], y[3]
+    jac = np.zeros((4, 4))
+    jac[:3, :3] = rate_jacobian(model, y)
+    jac[0, 3], jac[1, 3] = -g * math.cos(theta), -g * math.sin(theta)
+    jac[3, 2] = 1.0
     return jac
 
 
