@@ -196,6 +196,9 @@ def test_stability_console_script_text_json_and_no_trim(tmp_path):
     r = runner.invoke(app, ["stability", str(cambered)])
     assert r.exit_code == 0, clean(r)
     assert "NO TRIM" in r.output and "-20...30 deg" in r.output
+    aft = write_toml(tmp_path / "a.toml", "[mass]\nstatic_margin_c = -0.1\n")
+    r = runner.invoke(app, ["stability", str(aft)])
+    assert r.exit_code == 0 and "(unstable)" in r.output and "time to double amplitude 0.02" in r.output
     bad = write_toml(tmp_path / "b.toml", "[mass]\nmass_kg = 0.0\n")
     r = runner.invoke(app, ["stability", str(bad)])
     assert r.exit_code == 2 and "mass_kg" in r.output and "Traceback" not in r.output

@@ -28,8 +28,10 @@ def _mode_lines(mode) -> list[str]:
         f"{'':<20}natural frequency {_num(mode.natural_frequency_rad_s, '.4g')} rad/s, damping ratio "
         f"{_num(mode.damping_ratio, '.4f')}, period "
         + (f"{mode.period_s:.4g} s" if mode.oscillatory else "none (not oscillatory)"),
-        f"{'':<20}time to half amplitude {_num(mode.time_to_half_s, '.4g')} s, to double "
-        f"{_num(mode.time_to_double_s, '.4g')} s",
+        f"{'':<20}" + (f"time to double amplitude {mode.time_to_double_s:.4g} s (unstable)"
+                       if math.isfinite(mode.time_to_double_s) else
+                       f"time to half amplitude {mode.time_to_half_s:.4g} s" if math.isfinite(mode.time_to_half_s)
+                       else "neutral: neither decays nor grows"),
     ]
 
 
