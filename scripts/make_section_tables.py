@@ -4,7 +4,11 @@ Needs NeuralFoil and AeroSandbox (``pip install "tailglide[neuralfoil]"``, or a 
 environment with ``neuralfoil aerosandbox numpy xarray h5netcdf h5py``: h5netcdf >= 1.8 no longer
 pulls in h5py); the package itself never does. Run from anywhere::
 
-    python scripts/make_section_tables.py [--airfoils 0012 2412 ...] [--output PATH]
+    python scripts/make_section_tables.py [--transition free|turbulent] [--airfoils 0012 2412 ...] [--output PATH]
+
+``--transition free`` (the default) writes ``sections_naca4.nc`` (free transition, Ncrit 9);
+``--transition turbulent`` writes ``sections_naca4_turbulent.nc`` (trips at
+``tailglide.aero.sections.TURBULENT_XTR`` = x/c 0.05 on both surfaces).
 
 Grid (``tailglide.aero.sections.ALPHA_DEG`` / ``LOG10_RE``): alpha -180..180 deg in 0.5 deg steps
 (721 points, the full circle, so the loader wraps any angle into it), log10 Re 4.5..6.75 in
@@ -66,7 +70,8 @@ AIRFOILS = ("0006", "0008", "0009", "0010", "0012", "0015", "0018", "0021",
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--airfoils", nargs="+", default=list(AIRFOILS), help="NACA 4-digit codes")
-    parser.add_argument("--output", type=Path, default=sections.DATA_FILE)
+    parser.add_argument("--transition", choices=sections.TRANSITIONS, default="free")
+    parser.add_argument("--output", type=Path, default=None, help="default: the shipped file of --transition")
     parser.add_argument("--model-size", default=sections.MODEL_SIZE)
     args = parser.parse_args(argv)
     if not sections._neuralfoil_available():
@@ -74,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
     t0 = time.perf_counter()
-    ds = sections.generate_polars(args.airfoils, model_size=args.model_size)
+    args.output = args.output or sections.DATA_FILES[args.transition]
+    ds = sections.generate_polars(args.airfoils, model_size=args.model_size, transition=args.transition)
     elapsed = time.perf_counter() - t0
     ds.attrs["generated_by"] = "scripts/make_section_tables.py"
     ds.attrs["generation_time_s"] = round(elapsed, 1)

@@ -68,37 +68,46 @@ class BuiltinAero:
     element_cl: np.ndarray
     element_cd: np.ndarray
     element_alpha_eff_rad: np.ndarray
+    transition: str = "free"
 
 
-def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", use_cache: bool = True) -> BuiltinAero:
-    """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk)."""
+def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = "free",
+                 use_cache: bool = True) -> BuiltinAero:
+    """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk).
+
+    ``transition``: boundary-layer transition of the section data, ``"free"`` or ``"turbulent"``
+    (:data:`tailglide.aero.sections.TRANSITIONS`)."""
+    from tailglide.aero.sections import TRANSITIONS
+
     if span_model not in SPAN_MODELS:
         raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
+    if transition not in TRANSITIONS:
+        raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
     tail.check_clearance()
     if not use_cache:
-        return _build(tail, span_model)
-    return _cached(tail, span_model)
+        return _build(tail, span_model, transition)
+    return _cached(tail, span_model, transition)
 
 
 @lru_cache(maxsize=64)
-def _cached(tail: DuctedTail, span_model: str) -> BuiltinAero:
-    path = _cache_dir() / f"{_cache_key(tail, span_model)}.npz"
+def _cached(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
+    path = _cache_dir() / f"{_cache_key(tail, span_model, transition)}.npz"
     if path.exists():
         try:
-            return _from_npz(tail, span_model, path)
+            return _from_npz(tail, span_model, transition, path)
         except (OSError, KeyError, ValueError):
             path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
-    aero = _build(tail, span_model)
+    aero = _build(tail, span_model, transition)
     _to_npz(aero, path)
     return aero
 
 
-def _build(tail: DuctedTail, span_model: str) -> BuiltinAero:
+def _build(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
     with single_threaded_blas():
-        return _build_tables(tail, span_model)
+        return _build_tables(tail, span_model, transition)
 
 
-def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
+def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
     from tailglide.aero.panel import isolated_lift_slope_per_rad, solve_elements
     from tailglide.aero.sections import section_polar
 
@@ -127,7 +136,7 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
     alpha_eff = alpha0 + kappa[None, :] * pair.cl / a_iso  # (n_alpha, 2)
     cm_interference = kappa[None, :] * (pair.cm - cm0_iso)  # inviscid moment change from the other element
 
-    polar = section_polar(tail.airfoil)
+    polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size
     cl_tot, cd_tot, cm_tot = (np.empty((n_re, n_a)) for _ in range(3))
     el_cl, el_cd = np.empty((n_re, n_a, 2)), np.empty((n_re, n_a, 2))
@@ -153,10 +162,11 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
         el_cl[j], el_cd[j] = lift, drag
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
-        moment_reference_m=np.zeros(2), source=f"built-in ({span_model}, NACA {tail.airfoil}, L1 = "
+        moment_reference_m=np.zeros(2), source=f"built-in ({span_model}, {transition} transition, NACA {tail.airfoil}, L1 = "
                                                f"{tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
-    return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy())
+    return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
+                       transition)
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
@@ -230,13 +240,13 @@ def _cache_dir() -> Path:
     return path
 
 
-def _cache_key(tail: DuctedTail, span_model: str) -> str:
+def _cache_key(tail: DuctedTail, span_model: str, transition: str) -> str:
     from tailglide.aero import sections
 
-    data_file = Path(sections.__file__).parent / "data" / "sections_naca4.nc"
+    data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
+                      span_model, transition, ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 
 
@@ -253,8 +263,8 @@ def _to_npz(aero: BuiltinAero, path: Path) -> None:
     save_bytes(path, buf.getbuffer())
 
 
-def _from_npz(tail: DuctedTail, span_model: str, path: Path) -> BuiltinAero:
+def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path) -> BuiltinAero:
     with np.load(path, allow_pickle=False) as z:
         table = AeroTable(z["alpha"], z["logre"], z["cl"], z["cd"], z["cm"], 0.0, tail.reference_area_m2,
                           tail.chord_m, moment_reference_m=np.zeros(2), source=str(z["source"]))
-        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"])
+        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition)

@@ -3,6 +3,8 @@
 ``data/sections_naca4.nc`` (from ``scripts/make_section_tables.py``) holds ``cl``, ``cd``, ``cm``
 (quarter chord, nose-up positive) over ``(airfoil, reynolds, alpha)``: alpha uniform over the full
 circle [-180, 180] deg, Reynolds number uniform in log10, Mach 0, free transition (Ncrit 9).
+``data/sections_naca4_turbulent.nc`` is the same with transition forced near the leading edge
+(``transition = "turbulent"``: trips at x/c = :data:`TURBULENT_XTR` on both surfaces).
 They are NeuralFoil predictions blended by AeroSandbox into its 360-degree post-stall model, for
 the shape of :meth:`tailglide.geometry.naca.Naca4.coordinates` (alpha from its chord line).
 Other sections are generated on first use when NeuralFoil is installed
@@ -25,6 +27,15 @@ from tailglide.errors import AeroDataError
 from tailglide.geometry.naca import Naca4
 
 DATA_FILE = Path(__file__).with_name("data") / "sections_naca4.nc"
+#: Boundary-layer transition of the section data: free (e^N, Ncrit 9) or turbulent from near the
+#: leading edge.
+TRANSITIONS = ("free", "turbulent")
+#: Trip location x/c of ``"turbulent"`` on both surfaces. NeuralFoil's own confidence falls to
+#: 0.3-0.6 for trips ahead of x/c ~ 0.03 and its NACA 0012 polar at Re 8e5 there departs from
+#: XFOIL's (tripped at 0.01 and Ncrit 0.1) by up to 12 % in cl; at 0.05 it stays within 2 % in
+#: cl, 8 % in cd and 0.003 in cm of that XFOIL polar over 0-10 deg (tests/test_sections.py).
+TURBULENT_XTR = 0.05
+DATA_FILES = {"free": DATA_FILE, "turbulent": DATA_FILE.with_name("sections_naca4_turbulent.nc")}
 #: Grid of the shipped table and of polars generated on demand.
 ALPHA_DEG = np.linspace(-180.0, 180.0, 721)  # 0.5 deg
 LOG10_RE = np.linspace(4.5, 6.75, 19)  # 3.2e4 .. 5.6e6, 8 points per decade
@@ -145,13 +156,20 @@ def _open(path):
                        "(delete a damaged cache file to have it regenerated)")
 
 
-@functools.lru_cache(maxsize=1)
-def _shipped():
-    return _open(DATA_FILE)
+@functools.lru_cache(maxsize=2)
+def _shipped(transition: str = "free"):
+    return _open(DATA_FILES[_transition(transition)])
+
+
+def _transition(transition: str) -> str:
+    if transition not in TRANSITIONS:
+        raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
+    return transition
 
 
 def available_airfoils() -> tuple[str, ...]:
-    """Four-digit codes of the sections shipped with the package (``"0006"``, ..., ``"4415"``)."""
+    """Four-digit codes of the sections shipped with the package (``"0006"``, ..., ``"4415"``),
+    in both transition settings."""
     return tuple(str(c) for c in _shipped()["airfoil"].values)
 
 
@@ -176,10 +194,10 @@ def _neuralfoil_available() -> bool:
 
 
 @functools.lru_cache(maxsize=64)
-def _section_polar(code: str) -> SectionPolar:
-    if code in _shipped()["airfoil"].values:
-        return _polar_from_dataset(_shipped(), code)
-    path = cache_dir() / f"naca{code}_{MODEL_SIZE}.nc"
+def _section_polar(code: str, transition: str) -> SectionPolar:
+    if code in _shipped(transition)["airfoil"].values:
+        return _polar_from_dataset(_shipped(transition), code)
+    path = cache_dir() / f"naca{code}_{MODEL_SIZE}{'' if transition == 'free' else '_' + transition}.nc"
     if not path.is_file():
         if not _neuralfoil_available():
             raise AeroDataError(
@@ -187,35 +205,38 @@ def _section_polar(code: str) -> SectionPolar:
                 f"{', '.join(available_airfoils())}. Installing NeuralFoil with "
                 f'pip install "tailglide[neuralfoil]" enables any NACA 4-digit section.'
             )
-        write_polars(generate_polars([code]), path)  # atomic: a concurrent run never reads a partial file
+        write_polars(generate_polars([code], transition=transition), path)  # atomic: a concurrent run never reads a partial file
     return _polar_from_dataset(_open(path), code)  # as stored (float32), first use or later
 
 
-def section_polar(airfoil: str) -> SectionPolar:
-    """Polar of NACA 4-digit section ``airfoil`` (``"0012"``, ``"NACA2412"``, ...), cached.
+def section_polar(airfoil: str, transition: str = "free") -> SectionPolar:
+    """Polar of NACA 4-digit section ``airfoil`` (``"0012"``, ``"NACA2412"``, ...), cached;
+    ``transition`` is ``"free"`` or ``"turbulent"`` (:data:`TRANSITIONS`).
 
     Raises ValueError for an invalid designation, and AeroDataError if the section is neither
     shipped nor cached on disk and NeuralFoil is not installed.
     """
-    return _section_polar(_code(airfoil))
+    return _section_polar(_code(airfoil), _transition(transition))
 
 
 section_polar.cache_clear = _section_polar.cache_clear  # type: ignore[attr-defined]
 
 
-def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MODEL_SIZE):
+def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MODEL_SIZE, transition="free"):
     """NeuralFoil polars of NACA 4-digit sections as an :class:`xarray.Dataset` laid out like
     the shipped file. Needs ``neuralfoil`` and ``aerosandbox``.
 
     Runs ``asb.Airfoil(coordinates=Naca4.coordinates()).get_aero_from_neuralfoil(...,
-    mach=0, n_crit=9, include_360_deg_effects=True)``: the project's closed-trailing-edge shape
-    (AeroSandbox fits it with 8 CST weights per side), free transition.
+    mach=0, n_crit=9, xtr_upper=xtr, xtr_lower=xtr, include_360_deg_effects=True)``: the project's
+    closed-trailing-edge shape (AeroSandbox fits it with 8 CST weights per side); xtr = 1 (free
+    transition) or :data:`TURBULENT_XTR` (``transition = "turbulent"``).
     """
     import aerosandbox as asb
     import neuralfoil
     import xarray as xr
 
     codes = [_code(c) for c in codes]
+    xtr = 1.0 if _transition(transition) == "free" else TURBULENT_XTR
     alpha_deg = np.asarray(alpha_deg, dtype=float)
     reynolds = 10.0 ** np.asarray(log10_re, dtype=float)
     a, r = np.meshgrid(alpha_deg, reynolds)  # (n_re, n_alpha)
@@ -224,7 +245,7 @@ def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MO
     for n, code in enumerate(codes):
         af = asb.Airfoil(name=f"NACA{code}", coordinates=Naca4.from_code(code).coordinates(N_PER_SIDE))
         res = af.get_aero_from_neuralfoil(alpha=a.ravel(), Re=r.ravel(), mach=0.0, n_crit=9.0,
-                                          model_size=model_size, include_360_deg_effects=True)
+                                          xtr_upper=xtr, xtr_lower=xtr, model_size=model_size, include_360_deg_effects=True)
         for k in keys:
             out[k][n] = np.asarray(res[k], dtype=float).reshape(a.shape)
     source = (f"NeuralFoil {neuralfoil.__version__} (model {model_size}) via AeroSandbox "
@@ -242,7 +263,8 @@ def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MO
     attrs = {
         "title": "Viscous section polars of NACA 4-digit sections", "source": source,
         "neuralfoil_version": neuralfoil.__version__, "aerosandbox_version": asb.__version__,
-        "model_size": model_size, "mach": 0.0, "n_crit": 9.0, "xtr_upper": 1.0, "xtr_lower": 1.0,
+        "model_size": model_size, "mach": 0.0, "n_crit": 9.0, "xtr_upper": xtr, "xtr_lower": xtr,
+        "transition": transition,
         "moment_reference": "quarter chord (x/c = 0.25 on the chord line), nose-up positive",
         "geometry": f"tailglide Naca4.coordinates(n_per_side={N_PER_SIDE}), closed trailing edge, "
                     "CST-fitted by AeroSandbox",

@@ -87,6 +87,9 @@ class Aero(BaseModel):
     span_model: Literal["3d", "2d"] = "3d"
     """Built-in model only: "3d" for the finite duct with side plates (vortex lattice), "2d" for
     sections per unit span (quasi two-dimensional)."""
+    transition: Literal["free", "turbulent"] = "free"
+    """Built-in model only: boundary-layer transition of the section data, "free" (e^N, Ncrit 9)
+    or "turbulent" (tripped at 5 % chord on both surfaces, like the fully turbulent 2-D RANS)."""
     table: str | None = None
     """Table file (CSV or NetCDF) for ``source = "table"``, relative to the scenario file."""
     surrogate: str | None = None
