@@ -47,7 +47,7 @@ ALPHA_STEP_DEG = 0.5
 REYNOLDS_RANGE = (3.0e4, 5.0e6)
 N_REYNOLDS = 13
 #: Bumped whenever the model changes, so cached tables are rebuilt.
-MODEL_VERSION = "2"
+MODEL_VERSION = "3"
 PANELS_PER_SIDE = 80
 SPAN_MODELS = ("3d", "2d")
 
@@ -123,7 +123,6 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     iso = solve_elements([iso_contour], np.array([0.0]), chords_m=(c,),
                          moment_points_m=[iso_contour[0] - np.array([0.75 * c, 0.0])])
     alpha0 = -float(iso.cl[0, 0]) / a_iso  # zero-lift angle of the section
-    cm0_iso = float(iso.cm[0, 0])  # inviscid section moment about c/4 (constant in thin-airfoil theory)
 
     if span_model == "3d":
         from tailglide.aero.vlm import box_wing
@@ -134,7 +133,12 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
         kappa, k_induced = np.ones(2), 0.0
 
     alpha_eff = alpha0 + kappa[None, :] * pair.cl / a_iso  # (n_alpha, 2)
-    cm_interference = kappa[None, :] * (pair.cm - cm0_iso)  # inviscid moment change from the other element
+    # inviscid moment change from the other element: the pair's element moment less the isolated
+    # section's at the angle where it carries the same inviscid lift (its moment about c/4 is not
+    # constant: -0.011 cl for NACA 0012, the thickness moves the inviscid aerodynamic centre aft)
+    alpha_eff_2d = alpha0 + pair.cl / a_iso
+    cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
+    cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
 
     polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size

@@ -150,12 +150,12 @@ def markdown_table(points_by_setting: dict[str, list[Point]]) -> str:
     return "\n".join(lines)
 
 
-def score_table(points_by_setting: dict[str, list[Point]]) -> str:
-    """Held-out and design scores of each setting, as a Markdown table."""
+def score_table(points_by_setting: dict[str, list[Point]], parts=("held-out", "design")) -> str:
+    """Scores of each setting on ``parts``, as a Markdown table."""
     lines = ["| setting | part | points | CL ok | CD ok | Cm ok | all three | max CL err (rel / abs) | "
              "max CD err | mean CD err | max Cm err | rms Cm err |", "|" + "---|" * 12]
     for name, pts in points_by_setting.items():
-        for part in ("held-out", "design"):
+        for part in parts:
             s = score(pts, part)
             lines.append(f"| {name} | {part} | {s['n']} | {100 * s['cl_ok']:.0f} % | {100 * s['cd_ok']:.0f} % | "
                          f"{100 * s['cm_ok']:.0f} % | {100 * s['all_ok']:.0f} % | {100 * s['cl_rel_max']:.1f} % / "

@@ -1,0 +1,34 @@
+"""Print (and optionally write) the error table of the built-in 2-D model against the shipped 2-D
+RANS campaign, both transition settings, design and held-out parts (README, "CFD against the
+built-in model"). The numbers come from :mod:`tailglide.aero.validation`, the code the test uses::
+
+    python scripts/aero_error_table.py [--cases docs/data/cfd_16shapes_cases.csv] [--out table.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from tailglide.aero import validation
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=Path, default=ROOT / "docs" / "data" / "cfd_16shapes_cases.csv")
+    parser.add_argument("--out", type=Path, default=None, help="also write the Markdown to this file")
+    args = parser.parse_args(argv)
+    sets = {t: validation.compare(args.cases, transition=t) for t in ("turbulent", "free")}
+    text = (validation.score_table(sets) + "\n\n" + validation.markdown_table(sets) + "\n")
+    print(text, end="")
+    if args.out is not None:
+        from tailglide.io import save_text
+
+        save_text(args.out, text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
