@@ -166,11 +166,16 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
         el_cl[j], el_cd[j] = lift, drag
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
-        moment_reference_m=np.zeros(2), source=f"built-in ({span_model}, {transition} transition, NACA {tail.airfoil}, L1 = "
-                                               f"{tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
+        moment_reference_m=np.zeros(2),
+        source=f"built-in ({span_model}, {_transition_note(transition)}NACA {tail.airfoil}, "
+               f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
                        transition)
+
+
+def _transition_note(transition: str) -> str:
+    return "" if transition == "free" else f"{transition} transition, "
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
@@ -250,7 +255,8 @@ def _cache_key(tail: DuctedTail, span_model: str, transition: str) -> str:
     data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, transition, ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
+                      span_model, transition,
+                      ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 
 

@@ -197,7 +197,8 @@ def _neuralfoil_available() -> bool:
 def _section_polar(code: str, transition: str) -> SectionPolar:
     if code in _shipped(transition)["airfoil"].values:
         return _polar_from_dataset(_shipped(transition), code)
-    path = cache_dir() / f"naca{code}_{MODEL_SIZE}{'' if transition == 'free' else '_' + transition}.nc"
+    suffix = "" if transition == "free" else f"_{transition}"
+    path = cache_dir() / f"naca{code}_{MODEL_SIZE}{suffix}.nc"
     if not path.is_file():
         if not _neuralfoil_available():
             raise AeroDataError(
@@ -205,7 +206,8 @@ def _section_polar(code: str, transition: str) -> SectionPolar:
                 f"{', '.join(available_airfoils())}. Installing NeuralFoil with "
                 f'pip install "tailglide[neuralfoil]" enables any NACA 4-digit section.'
             )
-        write_polars(generate_polars([code], transition=transition), path)  # atomic: a concurrent run never reads a partial file
+        # atomic: a concurrent run never reads a partial file
+        write_polars(generate_polars([code], transition=transition), path)
     return _polar_from_dataset(_open(path), code)  # as stored (float32), first use or later
 
 
@@ -245,7 +247,8 @@ def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MO
     for n, code in enumerate(codes):
         af = asb.Airfoil(name=f"NACA{code}", coordinates=Naca4.from_code(code).coordinates(N_PER_SIDE))
         res = af.get_aero_from_neuralfoil(alpha=a.ravel(), Re=r.ravel(), mach=0.0, n_crit=9.0,
-                                          xtr_upper=xtr, xtr_lower=xtr, model_size=model_size, include_360_deg_effects=True)
+                                          xtr_upper=xtr, xtr_lower=xtr, model_size=model_size,
+                                          include_360_deg_effects=True)
         for k in keys:
             out[k][n] = np.asarray(res[k], dtype=float).reshape(a.shape)
     source = (f"NeuralFoil {neuralfoil.__version__} (model {model_size}) via AeroSandbox "
