@@ -9,8 +9,8 @@ listed there without a test here fails the suite (a broken entry point cannot la
 import name`` in the CLI, the benchmarks and the scripts, function-local ones included (the class of
 ``tailglide surrogate``'s ImportError).
 
-Numbers compared against come from the README's quoted baseline summary (range 485.9 m, altitude
-88.1 m at T_b = 9.997 s) and from the files the commands themselves write.
+Numbers compared against come from the README's quoted baseline summary (range 486.2 m, altitude
+88.7 m at T_b = 9.997 s) and from the files the commands themselves write.
 """
 
 from __future__ import annotations
@@ -174,8 +174,8 @@ def test_sweep_console_script_with_short_lists(tmp_path):
     assert (out / "comparison.md").exists() and not (out / "speed4").exists()
     rows = (out / "posture" / "summary.csv").read_text().splitlines()
     assert len(rows) == 3  # header and the two postures
-    # the posture-8 case is the baseline flight: README 485.9 m at T_b
-    assert "485.9" in r.stdout
+    # the posture-8 case is the baseline flight: README 486.2 m at T_b
+    assert "486.2" in r.stdout
 
 
 # -- campaigns ------------------------------------------------------------------------------------
@@ -398,4 +398,4 @@ def test_long_scripts_run(args):
 def test_make_readme_figures_runs(tmp_path):
     p = python("scripts/make_readme_figures.py", "--out", str(tmp_path), timeout_s=1800)
     assert p.returncode == 0, clean(p)
-    assert (tmp_path / "baseline.png").exists() and "485.9" in p.stdout
+    assert (tmp_path / "baseline.png").exists() and "486.2" in p.stdout

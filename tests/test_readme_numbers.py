@@ -67,10 +67,13 @@ def test_stagger_sign_of_lift_at_zero_alpha():
     assert _at(ahead, "2d", 0.0)[0] == pytest.approx(-cl2, rel=1e-9)
 
 
-@pytest.mark.parametrize(("mode", "range_m", "height_m"), [("3d", 485.9, 88.1), ("2d", 560.8, 63.5)])
+@pytest.mark.parametrize(("mode", "range_m", "height_m"), [("3d", 486.2, 88.7), ("2d", 561.4, 65.1)])
 def test_baseline_flight_at_crossing_time(mode, range_m, height_m):
-    """README: "Flown, the baseline gives 485.9 m / 88.1 m at T_b in 3-D and 560.8 m / 63.5 m in
-    2-D" (and the summary block of the set-up section: T_b 9.997 s, minimum speed 57.80 m/s in 3-D)."""
+    """README: "Flown, the baseline gives 486.2 m / 88.7 m at T_b in 3-D and 561.4 m / 65.1 m in
+    2-D" (and the summary block of the set-up section: T_b 9.997 s, minimum speed 57.79 m/s in 3-D).
+    Moved from 485.9 / 88.1 and 560.8 / 63.5 (57.80 m/s) when the interference moment began to be
+    taken relative to the isolated section's inviscid moment at the element's own angle (branch
+    aero12): the neutral point, hence the default cg, moved."""
     sc = tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml")
     ds = tailglide.simulate(sc.replace(aero={"span_model": mode}))
     a = ds.attrs
@@ -78,4 +81,4 @@ def test_baseline_flight_at_crossing_time(mode, range_m, height_m):
     assert a["height_at_crossing_m"] == pytest.approx(height_m, abs=0.05)
     assert a["crossing_time_s"] == pytest.approx(9.997, abs=5e-4)
     if mode == "3d":
-        assert a["min_airspeed_m_s"] == pytest.approx(57.80, abs=5e-3)
+        assert a["min_airspeed_m_s"] == pytest.approx(57.79, abs=5e-3)

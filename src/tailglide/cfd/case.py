@@ -112,24 +112,6 @@ class Numerics:
     relax_u: float = 0.9
     relax_turb: float = 0.8
     relax_p: float = 1.0  # SIMPLEC (consistent) takes no pressure under-relaxation
-    turbulence_model: str = "kOmegaSST"
-    """RAS model: ``"kOmegaSST"`` (fully turbulent, the default) or ``"kOmegaSSTLM"`` (Langtry-Menter
-    gamma-ReTheta transition on top of SST; adds the fields ``gammaInt`` and ``ReThetat``)."""
-
-    def __post_init__(self) -> None:
-        if self.turbulence_model not in TURBULENCE_MODELS:
-            raise ValueError(f"turbulence_model = {self.turbulence_model!r}: allowed: {', '.join(TURBULENCE_MODELS)}")
-
-
-TURBULENCE_MODELS = ("kOmegaSST", "kOmegaSSTLM")
-
-
-def retheta_freestream(turbulence_intensity: float) -> float:
-    """Transition-onset momentum-thickness Reynolds number of the free stream, Langtry & Menter
-    (AIAA J. 47(12), 2009) eq. for zero pressure gradient: 1173.51 - 589.428 Tu + 0.2196 / Tu^2
-    for Tu <= 1.3 % (Tu in percent), 331.5 (Tu - 0.5658)^-0.671 above."""
-    tu = max(100.0 * float(turbulence_intensity), 0.027)  # the correlation's own lower limit
-    return 1173.51 - 589.428 * tu + 0.2196 / tu**2 if tu <= 1.3 else 331.5 * (tu - 0.5658) ** -0.671
 
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}")
@@ -248,18 +230,15 @@ def write_case(case_dir: str | Path, walls: list[str], fs: Freestream, *, ref_po
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
     write_control_dict(case, numerics.max_iterations, function_objects(walls, fs, ref_point, thickness_m))
-    _write_fields(case, walls, fs, numerics.turbulence_model == "kOmegaSSTLM")
+    _write_fields(case, walls, fs)
     save_text(case / "constant" / "transportProperties",
               _foam_header("dictionary", "transportProperties", "constant")
               + f"transportModel  Newtonian;\nnu              {fs.kinematic_viscosity_m2_s:.10g};\n")
     save_text(case / "constant" / "turbulenceProperties",
               _foam_header("dictionary", "turbulenceProperties", "constant")
-              + f"simulationType  RAS;\n\nRAS\n{{\n    RASModel        {numerics.turbulence_model};\n    turbulence      on;\n"
+              + "simulationType  RAS;\n\nRAS\n{\n    RASModel        kOmegaSST;\n    turbulence      on;\n"
               "    printCoeffs     on;\n}\n")
-    schemes = FV_SCHEMES if numerics.turbulence_model == "kOmegaSST" else FV_SCHEMES.replace(
-        "    div((nuEff", "    div(phi,gammaInt) bounded Gauss limitedLinear 1;\n"
-        "    div(phi,ReThetat) bounded Gauss limitedLinear 1;\n    div((nuEff")
-    save_text(case / "system" / "fvSchemes", _foam_header("dictionary", "fvSchemes", "system") + schemes)
+    save_text(case / "system" / "fvSchemes", _foam_header("dictionary", "fvSchemes", "system") + FV_SCHEMES)
     save_text(case / "system" / "fvSolution",
               _foam_header("dictionary", "fvSolution", "system") + _fv_solution(numerics))
     save_text(case / "system" / "decomposeParDict",
@@ -269,7 +248,7 @@ def write_case(case_dir: str | Path, walls: list[str], fs: Freestream, *, ref_po
     return case
 
 
-def _write_fields(case: Path, walls: list[str], fs: Freestream, transition: bool = False) -> None:
+def _write_fields(case: Path, walls: list[str], fs: Freestream) -> None:
     k, omega = fs.k_m2_s2, fs.omega_1_s
     nut = fs.viscosity_ratio * fs.kinematic_viscosity_m2_s
 
@@ -298,10 +277,6 @@ def _write_fields(case: Path, walls: list[str], fs: Freestream, transition: bool
     field("nut", "volScalarField", "[0 2 -1 0 0 0 0]", f"{nut:.10g}",
           "        type            nutLowReWallFunction;\n        value           uniform 0;\n",
           "        type            calculated;\n        value           uniform 0;\n")
-    for name, value in (("gammaInt", 1.0), ("ReThetat", retheta_freestream(fs.turbulence_intensity))) if transition else ():
-        field(name, "volScalarField", "[0 0 0 0 0 0 0]", f"{value:.10g}", "        type            zeroGradient;\n",
-              f"        type            inletOutlet;\n        inletValue      uniform {value:.10g};\n"
-              f"        value           uniform {value:.10g};\n")
 
 
 FV_SCHEMES = """ddtSchemes      { default steadyState; }
@@ -340,7 +315,7 @@ def _fv_solution(n: Numerics) -> str:
         tolerance       1e-8;
         relTol          0.05;
     }}
-    "(U|k|omega|gammaInt|ReThetat)"
+    "(U|k|omega)"
     {{
         solver          smoothSolver;
         smoother        symGaussSeidel;
@@ -360,6 +335,6 @@ SIMPLE
 relaxationFactors
 {{
     fields          {{ p {n.relax_p}; }}
-    equations       {{ U {n.relax_u}; "(k|omega|gammaInt|ReThetat)" {n.relax_turb}; }}
+    equations       {{ U {n.relax_u}; "(k|omega)" {n.relax_turb}; }}
 }}
 """

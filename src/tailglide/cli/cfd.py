@@ -129,9 +129,6 @@ def run_command(
     tolerance: float = typer.Option(
         1e-3, "--tol", help="Relative spread of CL and CD over the window that counts as converged."),
     window: int = typer.Option(100, "--window", help="Convergence window [iterations]."),
-    turbulence: str = typer.Option(
-        "kOmegaSST", "--turbulence", help="RAS model: kOmegaSST (fully turbulent) or kOmegaSSTLM (Langtry-Menter "
-                                          "transition, a trial: see docs/cfd.md)."),
 ) -> None:
     """Run one shape over a list of angles; write OUT/table.csv in the format `[aero] source = "table"` reads."""
     from tailglide.cfd.case import Numerics
@@ -141,10 +138,6 @@ def run_command(
 
     angles = angle_list(alpha)
     mesh_level(level)
-    from tailglide.cfd.case import TURBULENCE_MODELS
-
-    if turbulence not in TURBULENCE_MODELS:
-        raise ScenarioError(f"--turbulence = {turbulence!r}: allowed: {', '.join(TURBULENCE_MODELS)}")
     rule = Convergence(window=window, tolerance=tolerance, min_iterations=min(200, max_iter), max_iterations=max_iter)
     sc, tail = _shape(scenario)
     _require_tools()
@@ -157,8 +150,8 @@ def run_command(
     polar = run_polar(out, angles, speed_m_s=speed or sc.deployment.speed_m_s,
                       altitude_m=altitude if altitude is not None else sc.deployment.altitude_m,
                       tail=None if airfoil else tail, airfoil=airfoil, chord_m=tail.chord_m, reynolds=reynolds,
-                      level=level, farfield_chords=farfield, numerics=Numerics(n_procs=procs, turbulence_model=turbulence),
-                      rule=rule, progress=progress)
+                      level=level, farfield_chords=farfield, numerics=Numerics(n_procs=procs), rule=rule,
+                      progress=progress)
     typer.echo(f"mesh: {polar.mesh.summary()}")
     _print_points(polar.results)
     typer.echo(f"wrote {out / 'table.csv'} ({len(polar.converged)} of {len(polar.results)} points), "
