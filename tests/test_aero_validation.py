@@ -34,22 +34,22 @@ def test_split_is_fixed_and_covers_the_campaign():
 
 def test_held_out_score_turbulent(points):
     """Like for like (turbulent sections against the fully turbulent RANS), held-out shapes, 32
-    points at alpha 0-10 deg: CL within target at 28, CD at 30, Cm at 17, all three at 15."""
+    points at alpha 0-10 deg: CL within target at 28, CD at 32, Cm at 17, all three at 15."""
     pts = [p for p in points["turbulent"] if p.part == "held-out"]
     assert len(pts) == 32
     assert sum(p.cl_ok for p in pts) == 28
-    assert sum(p.cd_ok for p in pts) == 30
+    assert sum(p.cd_ok for p in pts) == 32
     assert sum(p.cm_ok for p in pts) == 17
     assert sum(p.cl_ok and p.cd_ok and p.cm_ok for p in pts) == 15
     s = validation.score(points["turbulent"], "held-out")
     assert s["cl_rel_max"] == pytest.approx(0.082, abs=5e-4)
-    assert s["cd_rel_max"] == pytest.approx(0.18, abs=5e-3)
-    assert s["cm_abs_max"] == pytest.approx(0.0453, abs=5e-5)
+    assert s["cd_rel_max"] == pytest.approx(0.11, abs=5e-3)
+    assert s["cm_abs_max"] == pytest.approx(0.0474, abs=5e-5)
 
 
 def test_turbulent_sections_are_the_like_for_like_setting(points):
     """Against the fully turbulent RANS the free-transition sections miss the drag at every
-    held-out point but none (30-52 % low), the turbulent ones meet it at 30 of 32."""
+    held-out point (30-52 % low), the turbulent ones meet it at all 32."""
     free = validation.score(points["free"], "held-out")
     turb = validation.score(points["turbulent"], "held-out")
     assert free["cd_ok"] < 0.05 < 0.9 < turb["cd_ok"]

@@ -11,12 +11,18 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
 3. **Effective angle** — the angle at which the isolated section carries that lift,
    ``alpha_eff = alpha_0 + kappa cl_inv / a_iso``, with ``a_iso`` the isolated section's inviscid
    slope and ``alpha_0`` its zero-lift angle.
-4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`) at
-   ``alpha_eff``: lift, profile drag, moment, stall and post-stall.
+4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`, free or
+   turbulent transition) at ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
+   turbulent sections each element's profile drag is multiplied by the ratio of its Squire-Young
+   drag in the pair to the isolated section's at the same inviscid lift
+   (:mod:`tailglide.aero.viscous`; the channel flow between close elements), faded out over the
+   4 deg below the section's stall.
 5. **Induced drag** (3-D only) from the same lattice's Trefftz plane, CDi = k CL^2 on the total
    lift, shared between the elements in proportion to their lift. (Tilting each section force by
    its induced angle — lifting-line reasoning — overstates it by ~40 % at aspect ratio 1.) The
-   inviscid interference moment of each element is scaled by ``kappa`` like its lift. The side
+   inviscid interference moment of each element — its moment in the pair less the isolated
+   section's inviscid moment at the angle where that carries the same inviscid lift — is scaled by
+   ``kappa`` like its lift. The side
    plates add turbulent skin friction, Cf = 0.074 Re^-0.2 on both faces.
 
 Reference-area convention: coefficients are of the whole tail (both elements, side plates) on
@@ -47,7 +53,7 @@ ALPHA_STEP_DEG = 0.5
 REYNOLDS_RANGE = (3.0e4, 5.0e6)
 N_REYNOLDS = 13
 #: Bumped whenever the model changes, so cached tables are rebuilt.
-MODEL_VERSION = "3"
+MODEL_VERSION = "4"
 PANELS_PER_SIDE = 80
 SPAN_MODELS = ("3d", "2d")
 
@@ -139,6 +145,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     alpha_eff_2d = alpha0 + pair.cl / a_iso
     cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
     cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
+    drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
 
     polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size
@@ -152,6 +159,9 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
         cl_v, cd_v, cm_v = polar.coefficients(alpha_eff.ravel(), np.full(alpha_eff.size, re))
         cl_v, cd_v, cm_v = (v.reshape(alpha_eff.shape) for v in (cl_v, cd_v, cm_v))
         lift = cl_v  # on own area S_i = b c = S
+        if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
+            fade = np.clip((polar.alpha_stall_rad(re) - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
+            cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
         drag = cd_v + k_induced * lift.sum(axis=1, keepdims=True) * lift  # sums to cd + k CL^2
         moment = cm_v + cm_interference
         for i in range(2):
@@ -172,6 +182,16 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
                        transition)
+
+
+def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:
+    """Profile-drag ratio of each element, pair to isolated section at the same inviscid lift
+    (:mod:`tailglide.aero.viscous`), at each element's effective angle ``alpha_eff`` (n_alpha, 2):
+    in 3-D that of the 2-D pair at the angle with the same effective angle."""
+    from tailglide.aero.viscous import pair_drag_ratio
+
+    ratio = pair_drag_ratio(pair, iso, alpha, alpha_eff_2d)
+    return np.column_stack([np.interp(alpha_eff[:, i], alpha_eff_2d[:, i], ratio[:, i]) for i in range(2)])
 
 
 def _transition_note(transition: str) -> str:

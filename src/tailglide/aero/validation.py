@@ -52,11 +52,6 @@ class Point:
     cm: float
 
     @property
-    def cl_error(self) -> float:
-        """Relative CL error, or the absolute one (marked by the limit) where |CL_RANS| < 0.6."""
-        return self.cl - self.cl_rans
-
-    @property
     def cl_ok(self) -> bool:
         d = abs(self.cl - self.cl_rans)
         return d <= CL_ABS if abs(self.cl_rans) < CL_ABS_BELOW else d <= CL_REL * abs(self.cl_rans)
