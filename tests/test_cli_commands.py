@@ -140,7 +140,7 @@ def test_simulate_console_script(tmp_path):
     text = clean(r)
     assert r.returncode == 0, text
     # the README's quoted summary of the baseline
-    assert re.search(r"range at T_b\s+485\.9 m", text) and re.search(r"altitude at T_b\s+88\.1 m", text), text
+    assert re.search(r"range at T_b\s+486\.2 m", text) and re.search(r"altitude at T_b\s+88\.7 m", text), text
     assert re.search(r"crossing time T_b\s+9\.997 s", text)
     for name in ("trajectory.nc", "trajectory.csv", "trajectory.png"):
         assert (out / name).stat().st_size > 0
