@@ -11,12 +11,18 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
 3. **Effective angle** — the angle at which the isolated section carries that lift,
    ``alpha_eff = alpha_0 + kappa cl_inv / a_iso``, with ``a_iso`` the isolated section's inviscid
    slope and ``alpha_0`` its zero-lift angle.
-4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`) at
-   ``alpha_eff``: lift, profile drag, moment, stall and post-stall.
+4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`, free or
+   turbulent transition) at ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
+   turbulent sections each element's profile drag is multiplied by the ratio of its Squire-Young
+   drag in the pair to the isolated section's at the same inviscid lift
+   (:mod:`tailglide.aero.viscous`; the channel flow between close elements), faded out over the
+   4 deg below the section's stall.
 5. **Induced drag** (3-D only) from the same lattice's Trefftz plane, CDi = k CL^2 on the total
    lift, shared between the elements in proportion to their lift. (Tilting each section force by
    its induced angle — lifting-line reasoning — overstates it by ~40 % at aspect ratio 1.) The
-   inviscid interference moment of each element is scaled by ``kappa`` like its lift. The side
+   inviscid interference moment of each element — its moment in the pair less the isolated
+   section's inviscid moment at the angle where that carries the same inviscid lift — is scaled by
+   ``kappa`` like its lift. The side
    plates add turbulent skin friction, Cf = 0.074 Re^-0.2 on both faces.
 
 Reference-area convention: coefficients are of the whole tail (both elements, side plates) on
@@ -47,7 +53,7 @@ ALPHA_STEP_DEG = 0.5
 REYNOLDS_RANGE = (3.0e4, 5.0e6)
 N_REYNOLDS = 13
 #: Bumped whenever the model changes, so cached tables are rebuilt.
-MODEL_VERSION = "2"
+MODEL_VERSION = "4"
 PANELS_PER_SIDE = 80
 SPAN_MODELS = ("3d", "2d")
 
@@ -68,37 +74,46 @@ class BuiltinAero:
     element_cl: np.ndarray
     element_cd: np.ndarray
     element_alpha_eff_rad: np.ndarray
+    transition: str = "free"
 
 
-def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", use_cache: bool = True) -> BuiltinAero:
-    """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk)."""
+def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = "free",
+                 use_cache: bool = True) -> BuiltinAero:
+    """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk).
+
+    ``transition``: boundary-layer transition of the section data, ``"free"`` or ``"turbulent"``
+    (:data:`tailglide.aero.sections.TRANSITIONS`)."""
+    from tailglide.aero.sections import TRANSITIONS
+
     if span_model not in SPAN_MODELS:
         raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
+    if transition not in TRANSITIONS:
+        raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
     tail.check_clearance()
     if not use_cache:
-        return _build(tail, span_model)
-    return _cached(tail, span_model)
+        return _build(tail, span_model, transition)
+    return _cached(tail, span_model, transition)
 
 
 @lru_cache(maxsize=64)
-def _cached(tail: DuctedTail, span_model: str) -> BuiltinAero:
-    path = _cache_dir() / f"{_cache_key(tail, span_model)}.npz"
+def _cached(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
+    path = _cache_dir() / f"{_cache_key(tail, span_model, transition)}.npz"
     if path.exists():
         try:
-            return _from_npz(tail, span_model, path)
+            return _from_npz(tail, span_model, transition, path)
         except (OSError, KeyError, ValueError):
             path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
-    aero = _build(tail, span_model)
+    aero = _build(tail, span_model, transition)
     _to_npz(aero, path)
     return aero
 
 
-def _build(tail: DuctedTail, span_model: str) -> BuiltinAero:
+def _build(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
     with single_threaded_blas():
-        return _build_tables(tail, span_model)
+        return _build_tables(tail, span_model, transition)
 
 
-def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
+def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
     from tailglide.aero.panel import isolated_lift_slope_per_rad, solve_elements
     from tailglide.aero.sections import section_polar
 
@@ -114,7 +129,6 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
     iso = solve_elements([iso_contour], np.array([0.0]), chords_m=(c,),
                          moment_points_m=[iso_contour[0] - np.array([0.75 * c, 0.0])])
     alpha0 = -float(iso.cl[0, 0]) / a_iso  # zero-lift angle of the section
-    cm0_iso = float(iso.cm[0, 0])  # inviscid section moment about c/4 (constant in thin-airfoil theory)
 
     if span_model == "3d":
         from tailglide.aero.vlm import box_wing
@@ -125,9 +139,15 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
         kappa, k_induced = np.ones(2), 0.0
 
     alpha_eff = alpha0 + kappa[None, :] * pair.cl / a_iso  # (n_alpha, 2)
-    cm_interference = kappa[None, :] * (pair.cm - cm0_iso)  # inviscid moment change from the other element
+    # inviscid moment change from the other element: the pair's element moment less the isolated
+    # section's at the angle where it carries the same inviscid lift (its moment about c/4 is not
+    # constant: -0.011 cl for NACA 0012, the thickness moves the inviscid aerodynamic centre aft)
+    alpha_eff_2d = alpha0 + pair.cl / a_iso
+    cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
+    cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
+    drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
 
-    polar = section_polar(tail.airfoil)
+    polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size
     cl_tot, cd_tot, cm_tot = (np.empty((n_re, n_a)) for _ in range(3))
     el_cl, el_cd = np.empty((n_re, n_a, 2)), np.empty((n_re, n_a, 2))
@@ -139,6 +159,9 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
         cl_v, cd_v, cm_v = polar.coefficients(alpha_eff.ravel(), np.full(alpha_eff.size, re))
         cl_v, cd_v, cm_v = (v.reshape(alpha_eff.shape) for v in (cl_v, cd_v, cm_v))
         lift = cl_v  # on own area S_i = b c = S
+        if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
+            fade = np.clip((polar.alpha_stall_rad(re) - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
+            cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
         drag = cd_v + k_induced * lift.sum(axis=1, keepdims=True) * lift  # sums to cd + k CL^2
         moment = cm_v + cm_interference
         for i in range(2):
@@ -153,10 +176,26 @@ def _build_tables(tail: DuctedTail, span_model: str) -> BuiltinAero:
         el_cl[j], el_cd[j] = lift, drag
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
-        moment_reference_m=np.zeros(2), source=f"built-in ({span_model}, NACA {tail.airfoil}, L1 = "
-                                               f"{tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
+        moment_reference_m=np.zeros(2),
+        source=f"built-in ({span_model}, {_transition_note(transition)}NACA {tail.airfoil}, "
+               f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
-    return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy())
+    return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
+                       transition)
+
+
+def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:
+    """Profile-drag ratio of each element, pair to isolated section at the same inviscid lift
+    (:mod:`tailglide.aero.viscous`), at each element's effective angle ``alpha_eff`` (n_alpha, 2):
+    in 3-D that of the 2-D pair at the angle with the same effective angle."""
+    from tailglide.aero.viscous import pair_drag_ratio
+
+    ratio = pair_drag_ratio(pair, iso, alpha, alpha_eff_2d)
+    return np.column_stack([np.interp(alpha_eff[:, i], alpha_eff_2d[:, i], ratio[:, i]) for i in range(2)])
+
+
+def _transition_note(transition: str) -> str:
+    return "" if transition == "free" else f"{transition} transition, "
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
@@ -230,13 +269,14 @@ def _cache_dir() -> Path:
     return path
 
 
-def _cache_key(tail: DuctedTail, span_model: str) -> str:
+def _cache_key(tail: DuctedTail, span_model: str, transition: str) -> str:
     from tailglide.aero import sections
 
-    data_file = Path(sections.__file__).parent / "data" / "sections_naca4.nc"
+    data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
+                      span_model, transition,
+                      ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 
 
@@ -253,8 +293,8 @@ def _to_npz(aero: BuiltinAero, path: Path) -> None:
     save_bytes(path, buf.getbuffer())
 
 
-def _from_npz(tail: DuctedTail, span_model: str, path: Path) -> BuiltinAero:
+def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path) -> BuiltinAero:
     with np.load(path, allow_pickle=False) as z:
         table = AeroTable(z["alpha"], z["logre"], z["cl"], z["cd"], z["cm"], 0.0, tail.reference_area_m2,
                           tail.chord_m, moment_reference_m=np.zeros(2), source=str(z["source"]))
-        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"])
+        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition)
