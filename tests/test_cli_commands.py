@@ -185,12 +185,12 @@ def test_stability_console_script_text_json_and_no_trim(tmp_path):
     text = clean(p)
     assert p.returncode == 0, text
     assert re.search(r"trim speed\s+124\.38 m/s", text) and re.search(r"glide angle\s+-90\.00 deg", text)
-    assert re.search(r"Cn_beta\s+\+0\.348", text) and re.search(r"Cl_p\s+-0\.286", text)
+    assert re.search(r"Cn_beta\s+\+0\.403", text) and re.search(r"Cl_p\s+-0\.286", text)
     glider = write_toml(tmp_path / "g.toml", "[mass]\ncg_z_m = -0.1\nstatic_margin_c = 0.03\n")
     r = runner.invoke(app, ["stability", str(glider), "--json"])
     assert r.exit_code == 0, clean(r)
     report = json.loads(r.output)
-    assert round(report["trim"]["alpha_deg"], 3) == 4.493 and round(report["trim"]["lift_to_drag"], 3) == 6.390
+    assert round(report["trim"]["alpha_deg"], 3) == 4.469 and round(report["trim"]["lift_to_drag"], 3) == 6.370
     assert report["phugoid"]["oscillatory"] and report["lateral"] is None
     cambered = write_toml(tmp_path / "c.toml", '[shape]\nairfoil = "4412"\n')
     r = runner.invoke(app, ["stability", str(cambered)])

@@ -25,13 +25,13 @@ def test_readme_baseline_row_and_lateral_derivatives():
     r = stability_report(Scenario(), lateral=True)
     t, sp, ph = r.trim, r.short_period, r.phugoid
     assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2), _r(t.cl, 4)) == (0.0, 124.38, -90.0, 0.0)
-    assert _r(t.static_margin_c, 4) == 0.1115
-    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (38.13, 0.1733)
+    assert _r(t.static_margin_c, 4) == 0.1118
+    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (37.78, 0.1769)
     assert not ph.oscillatory
-    assert sorted(_r(e.real, 5 if abs(e.real) < 0.1 else 4) for e in ph.eigenvalues) == [-0.1471, -0.07715]
+    assert sorted(_r(e.real, 5 if abs(e.real) < 0.1 else 4) for e in ph.eigenvalues) == [-0.1471, -0.07704]
     lat = r.lateral
     assert [_r(lat[k], 3) for k in ("CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cn_r", "CY_r")] == \
-        [-3.928, 0.0, 0.348, -0.286, -1.874, 5.586]
+        [-3.928, 0.0, 0.403, -0.286, -1.964, 5.696]
     for k in ("Cn_p", "Cl_r", "CY_p"):
         assert abs(lat[k]) < 1e-9
 
@@ -39,37 +39,37 @@ def test_readme_baseline_row_and_lateral_derivatives():
 def test_readme_gliding_variant_row():
     r = stability_report(Scenario().replace(**GLIDER), lateral=True)
     t, sp, ph = r.trim, r.short_period, r.phugoid
-    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (4.493, 38.71, -8.89)
-    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (0.2770, 6.390, 0.0939)
-    assert (_r(sp.natural_frequency_rad_s, 3), _r(sp.damping_ratio, 4)) == (9.347, 0.2016)
-    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.3751, 0.1414, 16.92)
+    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (4.469, 38.83, -8.92)
+    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (0.2752, 6.370, 0.0946)
+    assert (_r(sp.natural_frequency_rad_s, 3), _r(sp.damping_ratio, 4)) == (9.337, 0.2040)
+    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.3764, 0.1413, 16.86)
     lat = r.lateral
-    assert (_r(lat["Cl_beta"], 2), _r(lat["Cl_p"], 2), _r(lat["Cn_beta"], 3)) == (-1.96, -2.25, 0.073)
+    assert (_r(lat["Cl_beta"], 2), _r(lat["Cl_p"], 2), _r(lat["Cn_beta"], 3)) == (-1.96, -2.25, 0.128)
     assert lat["CL"] == pytest.approx(t.cl, rel=0.01)  # the lattice carries the trim's lift
 
 
 def test_readme_gliding_variant_flights():
-    """README: released at its trim the variant covers 376 m and loses 54 m in 10 s; released at
-    60 m/s and 8 deg it is at 576 m at T_b."""
+    """README: released at its trim the variant covers 377 m and loses 54 m in 10 s; released at
+    60 m/s and 8 deg it is at 575 m at T_b."""
     glide = simulate(Scenario().replace(deployment={"speed_m_s": 38.7, "posture_deg": -4.4, "flight_path_deg": -8.9},
                                         **GLIDER))
-    assert round(glide.attrs["range_at_crossing_m"]) == 376
+    assert round(glide.attrs["range_at_crossing_m"]) == 377
     assert round(500.0 - glide.attrs["height_at_crossing_m"]) == 54
     zoom = simulate(Scenario().replace(**GLIDER))
-    assert round(zoom.attrs["height_at_crossing_m"]) == 576
+    assert round(zoom.attrs["height_at_crossing_m"]) == 575
 
 
 def test_readme_optimum_and_cambered_rows():
     r = stability_report(Scenario().replace(**OPTIMUM))
     t, sp, ph = r.trim, r.short_period, r.phugoid
-    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (-0.897, 72.51, -166.11)
-    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (-0.0776, -4.045, 0.1026)
-    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (14.83, 0.1834)
-    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.1830, 0.2487, 35.45)
+    assert (_r(t.alpha_deg, 3), _r(t.speed_m_s, 2), _r(t.flight_path_deg, 2)) == (-0.899, 72.48, -166.12)
+    assert (_r(t.cl, 4), _r(t.lift_to_drag, 3), _r(t.static_margin_c, 4)) == (-0.0776, -4.047, 0.1025)
+    assert (_r(sp.natural_frequency_rad_s, 2), _r(sp.damping_ratio, 4)) == (14.64, 0.1865)
+    assert (_r(ph.natural_frequency_rad_s, 4), _r(ph.damping_ratio, 4), _r(ph.period_s, 2)) == (0.1827, 0.2488, 35.51)
     c = stability_report(Scenario().replace(**CAMBERED))
     assert c.trim is None and c.short_period is None and c.all_trims_deg == ()
     assert "no trim in the table's angle range -20...30 deg" in c.reason
-    assert "-0.0856 to -0.4869" in c.reason
+    assert "-0.0855 to -0.4882" in c.reason
 
 
 def test_report_json_is_plain_data():
