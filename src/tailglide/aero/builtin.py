@@ -97,15 +97,33 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
 
 @lru_cache(maxsize=64)
 def _cached(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
-    path = _cache_dir() / f"{_cache_key(tail, span_model, transition)}.npz"
+    try:
+        path = _cache_dir() / f"{_cache_key(tail, span_model, transition)}.npz"
+    except OSError as exc:  # the cache is an optimisation: a run never fails for it
+        _cache_warning("cannot create the cache directory", exc)
+        return _build(tail, span_model, transition)
     if path.exists():
         try:
             return _from_npz(tail, span_model, transition, path)
         except (OSError, KeyError, ValueError):
-            path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
+            try:
+                path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
+            except OSError:
+                pass
     aero = _build(tail, span_model, transition)
-    _to_npz(aero, path)
+    try:
+        _to_npz(aero, path)
+    except OSError as exc:  # a full disk, a read-only cache: the table is kept in memory
+        _cache_warning(f"cannot write {str(path)!r}", exc)
     return aero
+
+
+def _cache_warning(what: str, exc: OSError) -> None:
+    import warnings
+
+    reason = exc.strerror or str(exc)
+    warnings.warn(f"aerodynamic table cache: {what} ({reason}); the table is built in memory for this run "
+                  "(set TAILGLIDE_CACHE_DIR to a writable directory to keep it)", UserWarning, stacklevel=3)
 
 
 def _build(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:

@@ -206,8 +206,17 @@ def _section_polar(code: str, transition: str) -> SectionPolar:
                 f"{', '.join(available_airfoils())}. Installing NeuralFoil with "
                 f'pip install "tailglide[neuralfoil]" enables any NACA 4-digit section.'
             )
-        # atomic: a concurrent run never reads a partial file
-        write_polars(generate_polars([code], transition=transition), path)
+        generated = generate_polars([code], transition=transition)
+        try:  # atomic: a concurrent run never reads a partial file
+            write_polars(generated, path)
+        except OSError as exc:  # the cache is an optimisation: a full or read-only disk keeps it in memory
+            import warnings
+
+            warnings.warn(f"section polar cache: cannot write {str(path)!r} ({exc.strerror or exc}); NACA {code} "
+                          "is generated again by the next run (set TAILGLIDE_CACHE_DIR to a writable directory)",
+                          UserWarning, stacklevel=2)
+            stored = generated.map(lambda v: v.astype("float32"))  # the values a stored file would give
+            return _polar_from_dataset(stored, code)
     return _polar_from_dataset(_open(path), code)  # as stored (float32), first use or later
 
 
