@@ -72,6 +72,7 @@ def _type(qtbot, window, key, text):
     spin.setFocus()
     spin.selectAll()
     qtbot.keyClicks(spin, text)
+    qtbot.waitUntil(lambda: not window.form.pending(), timeout=5000)  # validated once the typing pauses
 
 
 def _run(qtbot, window, mode=0):
@@ -79,6 +80,13 @@ def _run(qtbot, window, mode=0):
     assert window.run()
     qtbot.waitUntil(lambda: not window.running() and window.thread.isFinished(), timeout=TIMEOUT_MS)
     qtbot.waitUntil(lambda: window.run_panel.run_button.isEnabled(), timeout=5000)
+
+
+def _export(qtbot, window, path=None):
+    """Export (in the worker) and wait for it: the paths written."""
+    assert window.export_results(path)
+    qtbot.waitUntil(lambda: not window.exporting(), timeout=TIMEOUT_MS)
+    return window.exported
 
 
 def _same_flight(a, b):
@@ -162,7 +170,7 @@ def _use_table(qtbot, window, path, cmq=None):
     if cmq is not None:
         window.form.editor("aero.cmq_per_rad").given.setChecked(True)
         window.form.editor("aero.cmq_per_rad").set_value(cmq)
-    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    qtbot.waitUntil(lambda: not window.checking(), timeout=TIMEOUT_MS)
 
 
 def test_malformed_table_shows_the_loader_message(qtbot, window, tmp_path):
@@ -175,8 +183,7 @@ def test_malformed_table_shows_the_loader_message(qtbot, window, tmp_path):
     assert window.form.aero_status.text() == str(exc.value)
     assert str(exc.value) in window.form.editor("aero.table").toolTip()
     assert not window.aero.has_plot
-    _run(qtbot, window)  # the run fails with the same message, in a message box; the window stays
-    assert window.result is None
+    assert not window.run() and window.result is None  # refused with the same message, in a message box
     assert window.message_box is not None and window.message_box.text() == str(exc.value)
     window.message_box.close()
 
@@ -185,10 +192,11 @@ def test_table_file_is_plotted_and_flown(qtbot, window):
     table = EXAMPLES / "tables" / "baseline_example.csv"
     _use_table(qtbot, window, table)
     assert window.aero.has_plot and len(window.aero.figure.axes) == 3  # CL, CD, Cm against alpha
-    assert "cmq_per_rad is not given" in window.form.aero_status.text()  # the CSV has no Cm_q: a warning
+    assert "the table has no Cm_q" in window.form.aero_status.text()  # the CSV has no Cm_q: the run would fail
     window.form.editor("aero.cmq_per_rad").given.setChecked(True)
     window.form.editor("aero.cmq_per_rad").set_value(-3.0)
-    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    window.form.validate()
+    qtbot.waitUntil(lambda: not window.checking(), timeout=TIMEOUT_MS)
     assert window.form.aero_status.text().startswith(f"read {table}")
     _run(qtbot, window)
     _same_flight(window.result.flight, tailglide.simulate(window.form.scenario))
@@ -211,7 +219,7 @@ def surrogate_file(tmp_path_factory):
 def _use_surrogate(qtbot, window, path):
     window.form.editor("aero.source").set_value("surrogate")
     window.form.editor("aero.surrogate").set_value(str(path))
-    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    qtbot.waitUntil(lambda: not window.checking(), timeout=TIMEOUT_MS)
 
 
 def test_surrogate_file_is_plotted_and_flown(qtbot, window, surrogate_file):
@@ -255,7 +263,7 @@ def test_malformed_surrogate_shows_the_loader_message(qtbot, window, tmp_path, c
     assert window.form.editor("aero.surrogate").error == str(exc.value)
     assert not window.aero.has_plot and window.aero_preview is None
     if content == "table":
-        _run(qtbot, window)  # the run fails with the same message, in a message box
+        assert not window.run()  # refused with the same message, in a message box
         assert window.result is None and window.message_box.text() == str(exc.value)
         window.message_box.close()
 
@@ -264,14 +272,14 @@ def test_shape_outside_the_surrogate_bounds_is_marked(qtbot, window, surrogate_f
     _use_surrogate(qtbot, window, surrogate_file)
     assert window.aero.has_plot
     _type(qtbot, window, "shape.l1_c", "1.5")
-    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    qtbot.waitUntil(lambda: not window.checking(), timeout=TIMEOUT_MS)
     message = ("l1_c = 1.5 is outside the surrogate's design bounds [0.8, 1.2]; "
                "allowed: values inside the bounds (no extrapolation)")
     assert window.form.aero_status.text() == message
     assert window.form.editor("aero.surrogate").error == message and window.form.editor("shape.l1_c").error == message
     assert not window.aero.has_plot
     _type(qtbot, window, "shape.l1_c", "1.1")
-    qtbot.waitUntil(lambda: not window.previewer.busy(), timeout=TIMEOUT_MS)
+    qtbot.waitUntil(lambda: not window.checking(), timeout=TIMEOUT_MS)
     assert window.aero.has_plot and window.form.aero_status.text().startswith("read ")
     assert not window.form.editor("aero.surrogate").error and not window.form.editor("shape.l1_c").error
 
@@ -387,7 +395,7 @@ def test_scenario_toml_round_trip(qtbot, window, tmp_path):
 
 def test_exports(qtbot, window, tmp_path):
     _run(qtbot, window)
-    nc, csv = window.export_results(tmp_path / "t.nc"), window.export_results(tmp_path / "t.csv")
+    nc, csv = _export(qtbot, window, tmp_path / "t.nc"), _export(qtbot, window, tmp_path / "t.csv")
     _same_flight(load_netcdf(nc[0]), window.result.flight)
     assert csv[0].read_text().splitlines()[0].startswith("time [s],x [m],h [m]")
     window.plots.setCurrentWidget(window.trajectory)
@@ -417,7 +425,7 @@ def test_export_name_without_extension_follows_the_chosen_filter(qtbot, window, 
 
     _run(qtbot, window)
     monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(tmp_path / "out"), "CSV (*.csv)"))
-    written = window.export_results()
+    written = _export(qtbot, window)
     assert written == [tmp_path / "out.csv"]
     assert written[0].read_text().splitlines()[0].startswith("time [s],x [m]")
     window.plots.setCurrentWidget(window.trajectory)
@@ -501,13 +509,13 @@ def test_automatic_values_read_auto(window):
     ticking "set" offers the number shown before, unticking gives "auto" and no key again."""
     for key in ("solver.dt_s", "solver.t_end_s", "mass.iy_kg_m2", "mass.cg_x_m"):
         editor = window.form.editor(key)
-        assert editor.value() is None and editor.spin.text() == "auto", key
+        assert editor.value() is None and editor.spin.text().startswith("auto"), key
     dt = window.form.editor("solver.dt_s")
     dt.given.setChecked(True)
     dt.spin.setValue(0.004)
     assert dt.value() == 0.004 and "auto" not in dt.spin.text()
     dt.given.setChecked(False)
-    assert dt.value() is None and dt.spin.text() == "auto"
+    assert dt.value() is None and dt.spin.text().startswith("auto")
     assert window.form.scenario.solver.dt_s is None
     dt.given.setChecked(True)
     assert dt.value() == 0.004

@@ -1,12 +1,14 @@
 """Scenario forms generated from the pydantic models, validated as you type by the same function
 as the command line (:func:`tailglide.config.scenario_from_dict`); its messages mark the fields.
+Validation is debounced: a burst of keystrokes is validated once, :data:`VALIDATE_DELAY_MS` after
+the last one.
 """
 
 from __future__ import annotations
 
 import re
 
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QFormLayout, QFrame, QGroupBox, QLabel, QScrollArea, QTabWidget, QVBoxLayout, QWidget
 
@@ -29,6 +31,10 @@ ALIASES = {"L1": "l1_c", "L2": "l2_c"}
 ERROR_COLOUR = "#c0392b"
 #: [aero] keys naming a file, each used by the source of the same name only.
 AERO_FILES = ("table", "surrogate")
+#: Quiet time after the last edit before the scenario is validated [ms].
+VALIDATE_DELAY_MS = 250
+#: How messages name the scenario: the form, not the file it was read from (the error is in the form).
+SOURCE = "scenario"
 
 
 class SectionForm(QGroupBox):
@@ -77,7 +83,7 @@ class ScenarioForm(QWidget):
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        self.source = "scenario"  # how messages name the scenario (the file name once opened or saved)
+        self.source = SOURCE
         self.base_dir = "."
         self.scenario: Scenario | None = None
         self._not_shown: dict = {}
@@ -85,6 +91,11 @@ class ScenarioForm(QWidget):
         self._last_edited: dict[str, str] = {}
         self._external: dict[str, str] = {}  # messages from elsewhere (the table loader), by key
         self._loading = False
+        self.checking = False  # the window's background check of the valid scenario is running
+        self._timer = QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(VALIDATE_DELAY_MS)
+        self._timer.timeout.connect(self.validate)
         self._clean: dict | None = None  # the form's data when last opened or saved (None: the defaults)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
@@ -122,7 +133,8 @@ class ScenarioForm(QWidget):
         self.status.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.status.setMinimumHeight(36)
         layout.addWidget(self.status)
-        self.editor("aero.source").changed.connect(self._aero_enabled)
+        self.editor("aero.source").changed.connect(self._source_changed)
+        self.editor("aero.cmq_per_rad").given.toggled.connect(self._aero_enabled)
         for key, editor in self.editors().items():
             editor.changed.connect(lambda key=key: self._edited(key))
         self.set_scenario(Scenario(name="paper_baseline"))
@@ -138,8 +150,17 @@ class ScenarioForm(QWidget):
         """The editor of a dotted key, e.g. ``"shape.l1_c"``."""
         return self.editors()[key]
 
+    def _source_changed(self) -> None:
+        """The built-in model computes its own pitch damping: a Cm_q given for a table is dropped
+        when the user goes back to it (a file that gives one with the built-in model keeps it)."""
+        if not self._loading and self.editor("aero.source").value() == "builtin":
+            self.editor("aero.cmq_per_rad").set_value(None)
+        self._aero_enabled()
+
     def _aero_enabled(self) -> None:
         source = self.editor("aero.source").value()
+        cmq = self.editor("aero.cmq_per_rad")
+        cmq.setEnabled(source != "builtin" or cmq.given.isChecked())
         self.editor("aero.span_model").setEnabled(source == "builtin")
         self.editor("aero.surrogate").setEnabled(source == "surrogate")
         for key in ("aero.table", "aero.moment_reference_x_m", "aero.moment_reference_z_m"):
@@ -171,8 +192,6 @@ class ScenarioForm(QWidget):
         self.base_dir = scenario.base_dir
         for key in AERO_FILES:
             self.editor(f"aero.{key}").start_dir = scenario.base_dir
-        if source is not None:
-            self.source = source
         self._last_edited.clear()
         self._aero_enabled()
         self._clean = self.data()
@@ -188,26 +207,44 @@ class ScenarioForm(QWidget):
         if self._loading:
             return
         self._last_edited[key.split(".")[0]] = key
-        self.validate()
+        self._timer.start()  # validated once the typing pauses
+
+    def pending(self) -> bool:
+        """An edit is waiting for its (debounced) validation."""
+        return self._timer.isActive()
 
     def set_external_error(self, key: str, message: str | None) -> None:
         """Mark ``key`` with a message that is not the scenario validation's (e.g. the table loader's)."""
         self.set_external_errors({key: message} if message else {}, [key])
 
-    def set_external_errors(self, messages: dict[str, str], keys) -> None:
-        """Replace the outside messages of ``keys`` by ``messages`` (key -> message), marked at once."""
-        for key in keys:
+    def set_external_errors(self, messages: dict[str, str], keys=None) -> None:
+        """Replace the outside messages of ``keys`` (None: all) by ``messages`` (key -> message; key
+        "" for a message shown in the status only), marked at once and shown in the status."""
+        for key in (list(self._external) if keys is None else keys):
             self._external.pop(key, None)
         self._external.update({key: message for key, message in messages.items() if message})
         self._mark(self.errors)
 
+    def set_automatic(self, values: dict[str, float]) -> None:
+        """Show the values the flight computes for the keys left "auto" (``{}``: not known)."""
+        for key, editor in self.editors().items():
+            if hasattr(editor, "set_automatic"):
+                editor.set_automatic(values.get(key))
+
     def validate(self) -> Scenario | None:
-        """Validate the form as the command line validates a file; mark what it refuses."""
+        """Validate the form as the command line validates a file; mark what it refuses. A number
+        ticked "set" but not typed is refused (it used to fly as 0)."""
+        self._timer.stop()
+        blank = [f"{self.source}: {key} = (no number): \"set\" is ticked but no number is typed; allowed: "
+                 f"{editor.spec.allowed() or 'a number'}, or untick \"set\" for the automatic value"
+                 for key, editor in self.editors().items() if getattr(editor, "blank", False)]
         try:
             self.scenario = scenario_from_dict(self.data(), source=self.source, base_dir=self.base_dir)
             self.errors = []
         except ScenarioError as exc:
             self.scenario, self.errors = None, str(exc).splitlines()
+        if blank:
+            self.scenario, self.errors = None, blank + self.errors
         self._mark(self.errors)
         self.validated.emit(self.scenario)
         return self.scenario
@@ -224,7 +261,10 @@ class ScenarioForm(QWidget):
             if section:
                 sections.add(section[1])
         for key, message in self._external.items():
-            found.setdefault(key, []).append(message)
+            if key:
+                found.setdefault(key, []).append(message)
+                sections.add(key.split(".")[0])
+        lines = list(lines) + [m for m in dict.fromkeys(self._external.values()) if m not in lines]
         for key, editor in editors.items():
             editor.set_error("\n".join(found[key]) if key in found else None)
         bar = self.tabs.tabBar()
@@ -236,9 +276,16 @@ class ScenarioForm(QWidget):
         if lines:
             self.status.setStyleSheet(f"color: {ERROR_COLOUR};")
             self.status.setText("\n".join(lines))
+        elif self.checking:
+            self.status.setStyleSheet("color: #555;")
+            self.status.setText("scenario valid; checking what the run checks (aerodynamic data, step)…")
         else:
             self.status.setStyleSheet("color: #1e8449;")
             self.status.setText("scenario valid")
+
+    def set_checking(self, checking: bool) -> None:
+        self.checking = checking
+        self._mark(self.errors)
 
     def _keys_of(self, line: str, editors: dict) -> list[str]:
         """Fields a message is about: its key, or for a section's message the fields it names

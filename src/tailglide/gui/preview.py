@@ -1,10 +1,11 @@
 """The aerodynamic data a scenario would fly, read or built in the background while the user
 edits: the built-in model's table, the table file through the same loader as a flight, or the
-table a saved Kriging surrogate gives for the scenario's shape."""
+table a saved Kriging surrogate gives for the scenario's shape; and the rest of what a run checks
+before it flies (:func:`tailglide.gui.checks.check_flight`)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from PySide6.QtCore import QObject, QTimer, Signal
 
@@ -25,8 +26,11 @@ class AeroPreview:
     reynolds: float  # release Reynolds number (the curve plotted for a Reynolds grid)
     label: str
     summary: str
-    warning: str = ""  # e.g. the loader's message that the file has no Cm_q (the run needs it)
-    key: str = ""  # the form field the warning belongs to ("" for the built-in model)
+    warning: str = ""  # a note that does not stop a run
+    key: str = ""  # the form field of the file ("" for the built-in model)
+    problem: str = ""  # why a run would fail (in the user's words), "" if it would fly
+    problem_keys: tuple = ()  # the fields the problem concerns
+    auto: dict = field(default_factory=dict)  # dotted key -> value the flight computes for an "auto" key
 
 
 def file_key(scenario: Scenario) -> str:
@@ -35,18 +39,32 @@ def file_key(scenario: Scenario) -> str:
 
 
 def aero_key(scenario: Scenario) -> tuple:
-    """What the preview depends on: a new preview only when this changes."""
-    return (scenario.shape, scenario.aero, scenario.deployment.altitude_m, scenario.deployment.speed_m_s,
+    """What the preview and the check depend on (all but the name): new ones only when this changes."""
+    return (scenario.model_copy(update={"name": ""}),
             str(scenario.table_path()) if scenario.table_path() else None,
             str(scenario.surrogate_path()) if scenario.surrogate_path() else None)
 
 
 def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPreview:
+    """:func:`table_preview` with the run's own check of the scenario (:func:`~tailglide.gui.checks.check_flight`):
+    its message, the fields it concerns and the automatic values."""
+    from dataclasses import replace
+
+    from tailglide.gui.checks import check_flight
+
+    preview = table_preview(scenario)
+    problem, keys, auto = check_flight(scenario)
+    if problem and not keys:
+        keys = [preview.key] if preview.key else []
+    return replace(preview, problem=problem, problem_keys=tuple(keys), auto=auto)
+
+
+def table_preview(scenario: Scenario) -> AeroPreview:
     """The table :func:`tailglide.flight.resolve_aero` would use, for plotting.
 
     A table file is read by :func:`tailglide.aero.loader.load_table` with the scenario's reference
     values; when only Cm_q is missing (a CSV file carries none), the file is read again with a
-    Cm_q of 0 (display only) so its coefficients can be shown, and the loader's message is the warning.
+    Cm_q of 0 (display only) so its coefficients can be shown; the check says what is missing.
     A surrogate gives the table of the scenario's shape as in a flight (:func:`surrogate_preview`).
     """
     from tailglide.flight.setup import release_reynolds
@@ -66,17 +84,15 @@ def aero_preview(scenario: Scenario, progress=None, cancelled=None) -> AeroPrevi
     path = scenario.table_path()
     refs = dict(reference_area_m2=tail.reference_area_m2, reference_chord_m=tail.chord_m,
                 moment_reference_m=(aero.moment_reference_x_m, aero.moment_reference_z_m))
-    warning = ""
     try:
         table = load_table(path, cmq_per_rad=aero.cmq_per_rad, **refs)
-    except TableError as exc:
+    except TableError:
         if aero.cmq_per_rad is not None:
             raise
         table = load_table(path, cmq_per_rad=0.0, **refs)  # raises the loader's message if the file itself is bad
-        warning = f"{exc} (set Cm_q in this form)"
     grid = "one Reynolds number" if table.log10_reynolds.size == 1 else f"{table.log10_reynolds.size} Reynolds numbers"
-    return AeroPreview(table, reynolds, path.name, f"read {path}: alpha {_range(table)}, {grid}", warning,
-                       FILE_KEYS["table"])
+    return AeroPreview(table, reynolds, path.name, f"read {path}: alpha {_range(table)}, {grid}",
+                       key=FILE_KEYS["table"])
 
 
 def surrogate_preview(scenario: Scenario, reynolds: float) -> AeroPreview:
@@ -124,7 +140,7 @@ class AeroPreviewer(QObject):
 
     ready = Signal(object)
     failed = Signal(str, str)
-    DELAY_MS = 250
+    DELAY_MS = 30  # the form's validation is debounced already; this only coalesces requests
 
     def __init__(self, parent=None):
         super().__init__(parent)

@@ -129,7 +129,12 @@ class FloatEditor(FieldEditor):
 
 
 class OptionalFloatEditor(FloatEditor):
-    """A number that may be left to the model ("auto": the key is absent from the scenario)."""
+    """A number that may be left to the model ("auto": the key is absent from the scenario). Once
+    the window's check has computed it, "auto" shows the value the flight uses ("auto (0.004 s)").
+    Ticking "set" offers the number shown before, else the computed one; with neither, the field
+    is :attr:`blank` (the form refuses it) until a number is typed: it never flies an invented 0."""
+
+    AUTO, BLANK = "auto", "type a number"
 
     def __init__(self, spec: FieldSpec, parent=None):
         super().__init__(spec, parent)
@@ -138,31 +143,60 @@ class OptionalFloatEditor(FloatEditor):
         self._layout.insertWidget(0, self.given)
         self.given.toggled.connect(self._toggled)
         self._kept: float | None = None  # the number shown before "auto", offered again when set
+        self._automatic: float | None = None  # what the flight computes for "auto", once known
+        self.blank = False
+        self.spin.setSpecialValueText(self.AUTO)
         self._show(None)
+        self.spin.valueChanged.connect(self._typed)
+
+    def _auto_text(self) -> str:
+        if self._automatic is None:
+            return self.AUTO
+        return f"{self.AUTO} ({self.spin.textFromValue(float(f'{self._automatic:.4g}'))}{self.spin.suffix()})"
 
     def _show(self, value: float | None) -> None:
         """``value`` in the spin box, or "auto" (the spin box's special text at its minimum)."""
         if value is None:
-            if self.spin.specialValueText() != "auto":
+            if not self.spin.specialValueText() and not self.blank:
                 self._kept = float(self.spin.value())
-            self.spin.setSpecialValueText("auto")
+            self.spin.setSpecialValueText(self._auto_text())
             self.spin.setValue(self.spin.minimum())
         else:
             self.spin.setSpecialValueText("")
             self.spin.setValue(float(value))
         self.spin.setEnabled(value is not None)
 
+    def _typed(self, value: float) -> None:
+        if self.blank and value != self.spin.minimum():
+            self.blank = False
+            self.spin.setSpecialValueText("")
+
     def _toggled(self, on: bool) -> None:
-        self._show((self._kept if self._kept is not None else self.spin.minimum()) if on else None)
+        offer = self._kept if self._kept is not None else self._automatic
+        self.blank = on and offer is None
+        if self.blank:
+            self.spin.setSpecialValueText(self.BLANK)
+            self.spin.setValue(self.spin.minimum())
+            self.spin.setEnabled(True)
+        else:
+            self._show(offer if on else None)
         self.changed.emit()
 
+    def set_automatic(self, value: float | None) -> None:
+        """The value the flight computes for this key (None: not known)."""
+        self._automatic = None if value is None or not math.isfinite(value) else float(value)
+        if not self.given.isChecked():
+            self.spin.setSpecialValueText(self._auto_text())
+            self.spin.update()
+
     def value(self):
-        return float(self.spin.value()) if self.given.isChecked() else None
+        return float(self.spin.value()) if self.given.isChecked() and not self.blank else None
 
     def set_value(self, value) -> None:
         self.given.blockSignals(True)
         self.given.setChecked(value is not None)
         self.given.blockSignals(False)
+        self.blank = False
         self._show(None if value is None else float(value))
 
 

@@ -35,8 +35,8 @@ def with_filter_suffix(path: str, chosen_filter: str) -> str:
         return path
     match = re.search(r"\(\*(\.[A-Za-z0-9]+)", chosen_filter or "")
     return path + match.group(1) if match else path
-#: Fields the aerodynamic preview may mark: the files, and the shape keys a surrogate's message names.
-PREVIEW_KEYS = ("aero.table", "aero.surrogate", "shape.l1_c", "shape.l2_c", "shape.airfoil")
+#: Least width of the form's column [px]: the labels and spin boxes fit (it was squeezed to 200 px).
+FORM_MIN_WIDTH = 400
 
 
 class MainWindow(QMainWindow):
@@ -46,6 +46,10 @@ class MainWindow(QMainWindow):
         self.result: RunResult | None = None
         self.aero_preview = None  # the AeroPreview shown (None after a failed one)
         self.thread: RunThread | None = None
+        self.export_thread: RunThread | None = None
+        self.exported: list[Path] = []  # what the last export wrote
+        self.problem = ""  # why a run of the form's scenario would fail (the background check), "" if none
+        self._shape_drawn = None  # the [shape] data drawn last
         self.message_box: QMessageBox | None = None
         self.form = ScenarioForm()
         self.run_panel = RunPanel()
@@ -83,11 +87,15 @@ class MainWindow(QMainWindow):
         box.setContentsMargins(6, 6, 0, 6)
         box.addWidget(self.form, 1)
         box.addWidget(self.run_panel)
+        left.setMinimumWidth(FORM_MIN_WIDTH)
         split = QSplitter(Qt.Orientation.Horizontal)
         split.addWidget(left)
         split.addWidget(self.view)
-        split.setStretchFactor(1, 1)
-        split.setSizes([430, 1010])
+        split.setCollapsible(0, False)
+        split.setStretchFactor(0, 1)  # a growing window widens the form too (it stayed squeezed)
+        split.setStretchFactor(1, 3)
+        split.setSizes([460, 980])
+        self.splitter = split
         self.setCentralWidget(split)
         self.resize(1440, 900)
         self.statusBar().showMessage("ready")
@@ -128,11 +136,15 @@ class MainWindow(QMainWindow):
         return box
 
     def _valid_scenario(self) -> Scenario | None:
-        scenario = self.form.validate()
+        scenario = self.form.validate() if self.form.pending() else self.form.scenario
         if scenario is None:
             self._message(QMessageBox.Icon.Warning, "Scenario not valid",
                           "Fix the marked fields first:\n\n" + "\n".join(self.form.errors))
         return scenario
+
+    def checking(self) -> bool:
+        """The form's validation or the background check of the scenario is still to come."""
+        return self.form.pending() or self.previewer.busy()
 
     def _update_title(self) -> None:
         name = self.path.name if self.path else "unsaved scenario"
@@ -166,7 +178,7 @@ class MainWindow(QMainWindow):
             self._message(QMessageBox.Icon.Critical, "Cannot open scenario", str(exc))
             return False
         self.path = Path(path)
-        self.form.set_scenario(scenario, source=str(path))
+        self.form.set_scenario(scenario)
         self._update_title()
         self.statusBar().showMessage(f"opened {path}")
         return True
@@ -189,43 +201,76 @@ class MainWindow(QMainWindow):
             self._message(QMessageBox.Icon.Critical, "Cannot save scenario", f"{path}: {exc}")
             return False
         self.path = path
-        self.form.set_scenario(load_scenario(path), source=str(path))  # relative table path now from the new file
+        self.form.set_scenario(load_scenario(path))  # relative table path now from the new file
         self._update_title()
         self.statusBar().showMessage(f"saved {path}")
         return True
 
-    # -- previews --------------------------------------------------------------------------------
+    # -- previews and checks ----------------------------------------------------------------------
     def _validated(self, scenario: Scenario | None) -> None:
         self._update_title()  # the modified mark follows every edit
-        self.run_panel.run_button.setEnabled(scenario is not None and not self.running())
+        self._draw_shape()
         if scenario is None:
+            self.form.set_checking(False)
+        else:
+            self.previewer.request(scenario)
+            self.form.set_checking(self.previewer.busy())
+        self._update_run_button()
+
+    def _update_run_button(self) -> None:
+        self.run_panel.run_button.setEnabled(self.form.scenario is not None and not self.problem
+                                             and not self.running())
+
+    def _draw_shape(self) -> None:
+        """The shape being edited, valid or not (an overlap is drawn and marked); drawn only when
+        [shape] changed, and when the Shape tab is shown."""
+        from tailglide.geometry.tail import DuctedTail
+        from tailglide.plots.shape_check import shape_check_figure
+
+        data = self.form.sections["shape"].data()
+        if data == self._shape_drawn:
             return
-        self.shape.plot(_shape_figure, scenario)
-        self.previewer.request(scenario)
+        self._shape_drawn = data
+        try:
+            tail = DuctedTail(data["airfoil"], data["chord_m"], data["span_m"], data["l1_c"] * data["chord_m"],
+                              data["l2_c"] * data["chord_m"])
+            tail.section  # noqa: B018 (a bad NACA code raises here)
+        except (ValueError, TypeError) as exc:
+            self.shape.show_message(f"cannot draw this shape: {exc}", colour="#c0392b")
+            return
+        self.shape.plot(shape_check_figure, tail)
 
     def _show_aero(self, preview) -> None:
         from tailglide.plots import coefficient_figure
 
         self.aero_preview = preview
         self.aero.plot(coefficient_figure, preview.table, [preview.label], reynolds=preview.reynolds)
-        self._mark_preview(preview.key, preview.warning)
-        self.form.aero_status.setStyleSheet("color: #b9770e;" if preview.warning else "color: #555;")
-        self.form.aero_status.setText(preview.summary + (f"\n{preview.warning}" if preview.warning else ""))
+        self._set_problem(preview.problem, preview.problem_keys)
+        self.form.set_automatic(preview.auto)
+        bad = "color: #c0392b;" if preview.problem else "color: #b9770e;" if preview.warning else "color: #555;"
+        self.form.aero_status.setStyleSheet(bad)
+        self.form.aero_status.setText("\n".join(t for t in (preview.summary, preview.warning, preview.problem) if t))
 
     def _aero_failed(self, message: str, key: str) -> None:
         self.aero_preview = None
         self.aero.show_message(message, colour="#c0392b")
-        self._mark_preview(key, message)
+        keys = [key] if key else []
+        if key == "aero.surrogate" and (named := re.match(r"(l1_c|l2_c|airfoil) = ", message)):
+            keys.append(f"shape.{named[1]}")  # a surrogate's "l1_c = 1.5 is outside the design bounds ..."
+        self._set_problem(message, keys)
+        self.form.set_automatic({})
         self.form.aero_status.setStyleSheet("color: #c0392b;")
         self.form.aero_status.setText(message)
 
-    def _mark_preview(self, key: str, message: str) -> None:
-        """Show the preview's message at the file's field, and at the shape's field it names (a
-        surrogate's "l1_c = 1.5 is outside the surrogate's design bounds ..."); clear the others."""
-        marks = {key: message} if key and message else {}
-        if marks and key == "aero.surrogate" and (named := re.match(r"(l1_c|l2_c|airfoil) = ", message)):
-            marks[f"shape.{named[1]}"] = message
-        self.form.set_external_errors(marks, PREVIEW_KEYS)
+    def _set_problem(self, message: str, keys) -> None:
+        """Show why a run would fail at the fields it concerns and in the status; Run follows."""
+        from tailglide.gui.checks import keys_named
+
+        self.problem = message
+        keys = list(dict.fromkeys([*keys, *keys_named(message, self.form.editors())])) if message else []
+        self.form.checking = self.previewer.busy()
+        self.form.set_external_errors({k: message for k in keys} if keys else ({"": message} if message else {}))
+        self._update_run_button()
 
     # -- running ---------------------------------------------------------------------------------
     def running(self) -> bool:
@@ -237,6 +282,9 @@ class MainWindow(QMainWindow):
             return False
         scenario = self._valid_scenario()
         if scenario is None:
+            return False
+        if self.problem and not self.checking():
+            self._message(QMessageBox.Icon.Warning, "Cannot run", self.problem)
             return False
         try:
             job = self.run_panel.job(scenario)
@@ -265,7 +313,7 @@ class MainWindow(QMainWindow):
 
     def _done(self, text: str, *, stopped: bool = False) -> None:
         self.run_panel.set_running(False)
-        self.run_panel.run_button.setEnabled(self.form.scenario is not None)
+        self._update_run_button()
         self.run_panel.status.setText(text)
         self.statusBar().showMessage(text)
         if stopped:
@@ -277,7 +325,10 @@ class MainWindow(QMainWindow):
             self._done("run ended", stopped=True)
 
     def _failed(self, message: str, details: str) -> None:
+        from tailglide.gui.checks import in_user_words
+
         self._done("run failed", stopped=True)
+        message = in_user_words(message)[0]
         self._message(QMessageBox.Icon.Critical, "Run failed", message, details)
 
     def _cancelled(self, message: str) -> None:
@@ -289,13 +340,21 @@ class MainWindow(QMainWindow):
         self.view.show_result(result)
 
     # -- exports ---------------------------------------------------------------------------------
-    def export_results(self, path: str | Path | None = None) -> list[Path]:
-        from tailglide.gui.export import export_results
+    def exporting(self) -> bool:
+        return self.export_thread is not None and self.export_thread.isRunning()
+
+    def export_results(self, path: str | Path | None = None) -> bool:
+        """Write the result shown (a file dialog when ``path`` is None) in the worker thread; the
+        status bar says what was written (:attr:`exported`). False if nothing was started."""
+        from tailglide.gui import export
 
         if self.result is None:
             self._message(QMessageBox.Icon.Information, "Nothing to export",
                           "Run a flight, a sweep or a campaign first.")
-            return []
+            return False
+        if self.exporting():
+            self._message(QMessageBox.Icon.Information, "Export running", "The last export is still being written.")
+            return False
         if path is None:
             if self.result.kind == "sweep":
                 path = QFileDialog.getExistingDirectory(self, "Export sweep (one folder per study)", ".")
@@ -305,14 +364,27 @@ class MainWindow(QMainWindow):
                                                            else "montecarlo.nc", RESULT_FILTERS)
                 path = with_filter_suffix(path, chosen)
             if not path:
-                return []
-        try:
-            written = export_results(self.result, path)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Export failed", str(exc))
-            return []
+                return False
+        result = self.result
+        self.exported = []
+        thread = RunThread(lambda progress, cancelled: export.export_results(result, path), self)
+        thread.succeeded.connect(self._exported)
+        thread.failed.connect(lambda message, details: self._message(QMessageBox.Icon.Critical, "Export failed",
+                                                                     message, details))
+        thread.finished.connect(lambda: self._export_finished(thread))
+        self.export_thread = thread
+        self.statusBar().showMessage(f"writing {path}…")
+        thread.start()
+        return True
+
+    def _export_finished(self, thread: RunThread) -> None:
+        if self.export_thread is thread:
+            self.export_thread = None
+        thread.deleteLater()
+
+    def _exported(self, written) -> None:
+        self.exported = list(written)
         self.statusBar().showMessage("wrote " + ", ".join(map(str, written)))
-        return written
 
     def export_figure(self, path: str | Path | None = None) -> Path | None:
         from tailglide.io import save_figure
@@ -341,12 +413,8 @@ class MainWindow(QMainWindow):
         if self.running():
             self.thread.request_cancel()
             self.thread.wait()
+        if self.exporting():
+            self.export_thread.wait()  # a file half-written is never left: let it finish
         self.previewer.wait()
         QApplication.instance().removeEventFilter(self)
         super().closeEvent(event)
-
-
-def _shape_figure(scenario: Scenario, fig=None):
-    from tailglide.plots import shape_figure
-
-    return shape_figure(scenario.shape.tail(), fig=fig)
