@@ -20,17 +20,27 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-GOOD, BAD, DIM = "#1e8449", "#c0392b", "#7f8c8d"
+GOOD, BAD, DIM, CAUTION = "#1e8449", "#c0392b", "#7f8c8d", "#b9770e"
 #: Verdict rows: key -> label.
 ROWS = {
     "crossing_time": "crossing time T_b", "range": "range at T_b", "altitude": "altitude at T_b",
-    "min_speed": "minimum speed", "above_ground": "above ground", "inside_chord": "inside zone chord",
+    "min_speed": "minimum airspeed", "above_ground": "above ground", "inside_chord": "inside zone chord",
     "below_release": "not above release height", "success": "constraints met", "probability": "probability of success",
 }
 
 
 def _yes(flag) -> tuple[str, str]:
     return ("yes", GOOD) if bool(flag) else ("NO", BAD)
+
+
+def alpha_clamped(values: dict) -> str:
+    """What was clamped in a flight whose |alpha| left its table ("" if nothing was)."""
+    lo, hi = values.get("table_alpha_range_deg", (-math.inf, math.inf))
+    alpha = float(values.get("alpha_max_deg", 0.0))
+    if not (alpha > max(abs(lo), abs(hi)) or alpha > hi):
+        return ""
+    return (f"|α| reached {alpha:.1f} deg, outside the table's {lo:g} to {hi:g} deg: CL, CD and Cm were held at "
+            "the table's end value there, so this flight (and its verdict) is not backed by aerodynamic data")
 
 
 def _probability(entry: dict) -> tuple[str, str]:
@@ -46,12 +56,16 @@ class VerdictPanel(QGroupBox):
         super().__init__("Mission verdict", parent)
         layout = QVBoxLayout(self)
         top = QHBoxLayout()
+        self.study = QComboBox()
+        self.study.setToolTip("Which study of the sweep the figures, the table and the verdict show")
+        self.study.setVisible(False)
         self.case = QComboBox()
         self.case.setToolTip("Which flight of the sweep the verdict is for")
         self.case.setVisible(False)
         self.heading = QLabel("no run yet")
         self.heading.setStyleSheet(f"color: {DIM};")
         top.addWidget(self.heading, 1)
+        top.addWidget(self.study)
         top.addWidget(self.case)
         layout.addLayout(top)
         grid = QGridLayout()
@@ -82,6 +96,7 @@ class VerdictPanel(QGroupBox):
     def clear(self, heading: str = "no run yet") -> None:
         self.heading.setText(heading)
         self.case.setVisible(False)
+        self.study.setVisible(False)
         self.note.setText("")
         for key in ROWS:
             self._set(key, "—")
@@ -97,18 +112,20 @@ class VerdictPanel(QGroupBox):
         self._set("above_ground", *_yes(values["above_ground"]))
         self._set("inside_chord", *_yes(values["inside_chord"]))
         self._set("below_release", *_yes(values["below_release"]))
-        self._set("success", *_yes(values["mission_success"]))
         self._set("probability", "— (Monte Carlo only)", DIM)
-        lo, hi = values.get("table_alpha_range_deg", (-math.inf, math.inf))
-        alpha = values.get("alpha_max_deg", 0.0)
-        self.note.setText(f"|alpha| reached {alpha:.1f} deg, outside the table [{lo:g}, {hi:g}] deg: "
-                          "coefficients were clamped"
-                          if alpha > max(abs(lo), abs(hi)) or alpha > hi else "")
+        clamped = alpha_clamped(values)
+        if clamped and values["mission_success"]:  # met, but with coefficients the table does not give
+            self._set("success", "yes, but α was clamped (see below)", CAUTION)
+        else:
+            self._set("success", *_yes(values["mission_success"]))
+        self.note.setStyleSheet(f"color: {CAUTION if clamped else BAD};")
+        self.note.setText(clamped)
 
     def show_campaign(self, ds, stats: dict, heading: str) -> None:
         """A campaign: means and spreads, and the probabilities with their Wilson intervals."""
         self.heading.setText(heading)
         self.case.setVisible(False)
+        self.study.setVisible(False)
         a, q, p = ds.attrs, stats["quantities"], stats["probabilities"]
         self._set("crossing_time", f"{a['crossing_time_s']:.3f} s")
         for key, name, unit in (("range", "range_at_crossing_m", "m"), ("altitude", "height_at_crossing_m", "m")):
@@ -167,6 +184,22 @@ class ResultTable(QWidget):
                 item.setTextAlignment((Qt.AlignmentFlag.AlignLeft if j == 0 else Qt.AlignmentFlag.AlignRight)
                                       | Qt.AlignmentFlag.AlignVCenter)
                 self.table.setItem(i, j, item)
+
+
+#: Headers of ``summary.csv`` in words (the file keeps its names), with their units.
+HEADERS = {"speed [m/s]": "release speed [m/s]", "posture [deg]": "posture angle [deg]",
+           "range_at_T_b [m]": "range at T_b [m]", "altitude_at_T_b [m]": "altitude at T_b [m]",
+           "min_vx [m/s]": "minimum horizontal speed [m/s]", "turned_back": "turned back",
+           "turn_back_time [s]": "turn-back time [s]", "above_ground": "above ground",
+           "inside_chord": "inside zone chord", "static_margin [c]": "static margin [c]"}
+
+
+def in_words(rows: list[dict], study: str | None = None) -> list[dict]:
+    """Rows of :func:`tailglide.studies.sweep.summary_rows` with worded headers and yes/no flags,
+    led by a ``study`` column when given."""
+    flags = {"True": "yes", "False": "no"}
+    return [{**({"study": study} if study else {}),
+             **{HEADERS.get(k, k.replace("_", " ")): flags.get(v, v) for k, v in row.items()}} for row in rows]
 
 
 def statistics_rows(stats: dict) -> list[dict]:

@@ -101,7 +101,24 @@ class RunPanel(QGroupBox):
         form.addRow("study", self.study)
         form.addRow("postures [deg]", self.postures)
         form.addRow("speeds [m/s]", self.speeds)
+        self.sweep_note = self._note("")
+        form.addRow(self.sweep_note)
+        self.set_form_release(None)
         return page
+
+    def set_form_release(self, scenario) -> None:
+        """Say which release each study flies, against the form's (the posture study flies at the
+        paper's 60 m/s whatever the form says)."""
+        from tailglide.studies.sweep import paper_studies
+
+        studies = paper_studies()
+        speed = studies["posture"].cases[0][0]
+        postures = [studies[n].cases[0][1] for n in ("speed4", "speed8")]
+        form = (f", not the form's {scenario.deployment.speed_m_s:g} m/s"
+                if scenario is not None and scenario.deployment.speed_m_s != speed else "")
+        self.sweep_note.setText(f"The posture study flies at {speed:g} m/s (paper Fig. 6){form}; the speed studies at "
+                                f"posture {postures[0]:g} and {postures[1]:g} deg (Figs. 7, 8). The rest is the "
+                                "form's scenario.")
 
     def _montecarlo_options(self) -> QWidget:
         page = QWidget()

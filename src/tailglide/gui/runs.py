@@ -14,6 +14,8 @@ from tailglide.progress import Cancelled, Event
 
 Progress = Callable[[int, int, str], None]
 CancelCheck = Callable[[], bool]
+#: What a first run is waiting for (Numba compiles the kernels once, then reads them from its disk cache).
+COMPILE_HINT = "the first run after installing compiles the kernels once, ~1 min"
 #: Flights per chunk of a Monte Carlo campaign run from the window: small enough for a smooth
 #: progress bar and a prompt cancel (results do not depend on it).
 MC_CHUNK_SIZE = 500
@@ -40,7 +42,7 @@ def single_flight(scenario: Scenario, progress: Progress, cancelled: CancelCheck
     from tailglide.studies.simulate import simulate
 
     t0 = time.perf_counter()
-    progress(0, 1, "preparing the flight (aerodynamic table, cg, step)")
+    progress(0, 1, f"preparing the flight (aerodynamic table, cg, step; {COMPILE_HINT})")
     ds = simulate(scenario)
     progress(1, 1, "flight done")
     return RunResult("flight", scenario, flight=ds, elapsed_s=time.perf_counter() - t0)
@@ -65,7 +67,8 @@ def sweep(scenario: Scenario, progress: Progress, cancelled: CancelCheck, *, stu
     for i, name in enumerate(names):
         if cancelled():
             raise Cancelled(f"sweep cancelled after {i} of {len(names)} studies")
-        progress(i, len(names), f"study {name}: {len(studies[name].cases)} cases")
+        hint = f" ({COMPILE_HINT})" if i == 0 else ""
+        progress(i, len(names), f"study {name}: {len(studies[name].cases)} cases{hint}")
         results[name] = sw.run_study(scenario, studies[name])
     progress(len(names), len(names), "sweep done")
     return RunResult("sweep", scenario, studies=results, elapsed_s=time.perf_counter() - t0)
@@ -85,7 +88,7 @@ def monte_carlo(scenario: Scenario, progress: Progress, cancelled: CancelCheck, 
 
     if cancelled():
         raise Cancelled("Monte Carlo cancelled before the first flight")
-    progress(0, n_samples, "preparing the campaign (aerodynamic table, nominal flight)")
+    progress(0, n_samples, f"preparing the campaign (aerodynamic table, nominal flight; {COMPILE_HINT})")
     try:
         ds = run_campaign(scenario, n_samples, scheduler="inprocess", chunk_size=min(chunk_size, n_samples),
                           progress=on_event, cancelled=cancelled)

@@ -7,7 +7,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QSplitter, QTabWidget
 
 from tailglide.gui.canvas import PlotCanvas
-from tailglide.gui.results import ResultTable, VerdictPanel, statistics_rows
+from tailglide.gui.results import ResultTable, VerdictPanel, in_words, statistics_rows
 from tailglide.gui.runs import RunResult
 
 #: Trajectories of a campaign drawn in the six panels (the first ones; all are in the file).
@@ -34,15 +34,25 @@ class ResultsView(QSplitter):
         self.setStretchFactor(0, 1)
         self.setCollapsible(1, False)
         self.verdict.case.currentIndexChanged.connect(self._show_case)
-        self.table.selected.connect(self._show_study)
+        self.verdict.study.currentTextChanged.connect(self._show_study)
 
     def show_result(self, result: RunResult) -> None:
         self.result = result
         if result.kind == "flight":
             self._show_flight(result)
         elif result.kind == "sweep":
-            self.table.set_choices(result.studies)
-            self._show_study(next(iter(result.studies)))
+            from tailglide.studies import sweep as sw
+
+            rows = [r for name, ds in result.studies.items() for r in in_words(sw.summary_rows(ds), name)]
+            self.table.set_choices([])
+            self.table.set_rows(f"sweep: {len(result.studies)} studies, {len(rows)} flights", rows)
+            study = self.verdict.study
+            study.blockSignals(True)
+            study.clear()
+            study.addItems(list(result.studies))
+            study.blockSignals(False)
+            study.setVisible(True)
+            self._show_study(study.currentText())
         else:
             self._show_campaign(result)
 
@@ -54,23 +64,21 @@ class ResultsView(QSplitter):
         self.trajectory.plot(trajectory_figure, [ds], [f"V1 = {dep.speed_m_s:g} m/s, posture {dep.posture_deg:g} deg"],
                              title=sc.name)
         self.verdict.case.setVisible(False)
+        self.verdict.study.setVisible(False)
         self.verdict.show_flight(ds.attrs, dep.altitude_m, f"single flight: {sc.name} ({ds.attrs['aero_source']})")
         self.tabs.setCurrentWidget(self.trajectory)
 
     def _show_study(self, name: str) -> None:
-        from tailglide.plots import trajectory_figure
-        from tailglide.studies import sweep as sw
-
+        """One study of the sweep in the figures and the verdict (the table lists them all)."""
         if self.result is None or self.result.kind != "sweep" or name not in self.result.studies:
             return
         ds = self.result.studies[name]
         flights = [ds.isel(case=i) for i in range(ds.sizes["case"])]
-        self.trajectory.plot(trajectory_figure, flights, [str(s) for s in ds["label"].values],
-                             title=ds.attrs["study_title"])
-        self.table.set_rows(f"{name}: {ds.attrs['study_title']}", sw.summary_rows(ds))
+        self.trajectory.plot(overlay_figure, flights, [str(s) for s in ds["label"].values],
+                             title=f"{name}: {ds.attrs['study_title']}")
         self.verdict.case.blockSignals(True)
         self.verdict.case.clear()
-        self.verdict.case.addItems([f"{name}: {label}" for label in ds["label"].values])
+        self.verdict.case.addItems([str(label) for label in ds["label"].values])
         self.verdict.case.blockSignals(False)
         self.verdict.case.setVisible(True)
         self._show_case(0)
@@ -79,12 +87,13 @@ class ResultsView(QSplitter):
     def _show_case(self, index: int) -> None:
         if self.result is None or self.result.kind != "sweep" or index < 0:
             return
-        name = self.table.choice.currentText() or next(iter(self.result.studies))
+        name = self.verdict.study.currentText() or next(iter(self.result.studies))
         ds = self.result.studies[name]
         case = ds.isel(case=index)
-        values = {**ds.attrs, **{k: case[k].item() for k in case.data_vars if case[k].ndim == 0}}
+        values = {**ds.attrs, **{k: case[k].item() for k in (*case.data_vars, *case.coords) if case[k].ndim == 0}}
         self.verdict.show_flight(values, self.result.scenario.deployment.altitude_m,
-                                 f"sweep case {self.verdict.case.currentText()}")
+                                 f"sweep {name}, case {self.verdict.case.currentText()}: "
+                                 f"V1 = {values['speed_m_s']:g} m/s, posture {values['posture_deg']:g} deg")
 
     def _show_campaign(self, result: RunResult) -> None:
         from tailglide import plots
@@ -102,3 +111,14 @@ class ResultsView(QSplitter):
         self.table.set_rows(f"Monte Carlo statistics, {stats['n_samples']:,} flights", statistics_rows(stats))
         self.verdict.show_campaign(ds, stats, f"Monte Carlo: {result.scenario.name}, {stats['n_samples']:,} flights")
         self.tabs.setCurrentWidget(self.footprint if self.footprint.has_plot else self.trajectory)
+
+
+def overlay_figure(datasets, labels, *, title=None, fig=None):
+    """:func:`tailglide.plots.trajectory_figure` of several flights, each curve with its own line style
+    and marker (:func:`tailglide.plots.styles.distinguish_lines`)."""
+    from tailglide.plots import trajectory_figure
+    from tailglide.plots.styles import distinguish_lines
+
+    fig = trajectory_figure(datasets, labels, title=title, fig=fig)
+    distinguish_lines(fig)
+    return fig

@@ -210,6 +210,7 @@ class MainWindow(QMainWindow):
     def _validated(self, scenario: Scenario | None) -> None:
         self._update_title()  # the modified mark follows every edit
         self._draw_shape()
+        self.run_panel.set_form_release(scenario)
         if scenario is None:
             self.form.set_checking(False)
         else:
@@ -323,6 +324,7 @@ class MainWindow(QMainWindow):
     def _thread_finished(self) -> None:
         if self.run_panel.cancel_button.isEnabled():  # ended without reporting (cannot happen for an Exception)
             self._done("run ended", stopped=True)
+        self._update_run_button()  # the result may have arrived while the thread was still running
 
     def _failed(self, message: str, details: str) -> None:
         from tailglide.gui.checks import in_user_words
