@@ -7,8 +7,10 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QSplitter, QTabWidget
 
 from tailglide.gui.canvas import PlotCanvas
+from tailglide.gui.compare import ComparePanel
 from tailglide.gui.results import ResultTable, VerdictPanel, in_words, statistics_rows
 from tailglide.gui.runs import RunResult
+from tailglide.gui.trajviews import ViewsPanel
 
 #: Trajectories of a campaign drawn in the six panels (the first ones; all are in the file).
 MC_TRAJECTORIES = 25
@@ -25,8 +27,11 @@ class ResultsView(QSplitter):
         self.dispersion = PlotCanvas("Run a Monte Carlo campaign to see the dispersion")
         self.footprint = PlotCanvas("Run a Monte Carlo campaign to see the footprint")
         self.table = ResultTable()
-        for widget, title in ((self.trajectory, "Trajectory"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
-                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"), (self.table, "Table")):
+        self.views = ViewsPanel()
+        self.compare = ComparePanel()
+        for widget, title in ((self.trajectory, "Trajectory"), (self.views, "Views"), (self.compare, "Compare"),
+                              (self.shape, "Shape"), (self.aero, "Aerodynamics"), (self.dispersion, "Dispersion"),
+                              (self.footprint, "Footprint"), (self.table, "Table")):
             self.tabs.addTab(widget, title)
         self.verdict = VerdictPanel()
         self.addWidget(self.tabs)
@@ -61,8 +66,9 @@ class ResultsView(QSplitter):
 
         sc, ds = result.scenario, result.flight
         dep = sc.deployment
-        self.trajectory.plot(trajectory_figure, [ds], [f"V1 = {dep.speed_m_s:g} m/s, posture {dep.posture_deg:g} deg"],
-                             title=sc.name)
+        label = f"V1 = {dep.speed_m_s:g} m/s, posture {dep.posture_deg:g} deg"
+        self.trajectory.plot(trajectory_figure, [ds], [label], title=sc.name)
+        self.views.set_flights([ds], [label], sc)
         self.verdict.case.setVisible(False)
         self.verdict.study.setVisible(False)
         self.verdict.show_flight(ds.attrs, dep.altitude_m, f"single flight: {sc.name} ({ds.attrs['aero_source']})")
@@ -74,8 +80,9 @@ class ResultsView(QSplitter):
             return
         ds = self.result.studies[name]
         flights = [ds.isel(case=i) for i in range(ds.sizes["case"])]
-        self.trajectory.plot(overlay_figure, flights, [str(s) for s in ds["label"].values],
-                             title=f"{name}: {ds.attrs['study_title']}")
+        labels = [str(s) for s in ds["label"].values]
+        self.trajectory.plot(overlay_figure, flights, labels, title=f"{name}: {ds.attrs['study_title']}")
+        self.views.set_flights(flights, labels, self.result.scenario)
         self.verdict.case.blockSignals(True)
         self.verdict.case.clear()
         self.verdict.case.addItems([str(label) for label in ds["label"].values])
@@ -100,6 +107,7 @@ class ResultsView(QSplitter):
 
         ds, stats = result.campaign, result.statistics
         n = min(MC_TRAJECTORIES, ds.sizes["sample"])
+        self.views.set_flights([ds.isel(sample=i) for i in range(n)], [""] * n, result.scenario)
         self.trajectory.plot(plots.trajectory_figure, [ds.isel(sample=i) for i in range(n)],
                              title=f"{result.scenario.name}: first {n} of {ds.sizes['sample']:,} Monte Carlo flights")
         for canvas, name in ((self.dispersion, "dispersion_figure"), (self.footprint, "footprint_figure")):

@@ -340,6 +340,8 @@ class MainWindow(QMainWindow):
         self.result = result
         self._done(f"{result.kind} done in {result.elapsed_s:.2f} s")
         self.view.show_result(result)
+        if result.kind == "flight":
+            self.view.compare.add(result)  # kept to compare with the next runs
 
     # -- exports ---------------------------------------------------------------------------------
     def exporting(self) -> bool:

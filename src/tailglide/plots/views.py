@@ -1,0 +1,81 @@
+"""Views of flights chosen in the desktop application: altitude against range with the defended
+zone and the UAV's path (the mission of :mod:`tailglide.mission`: released at the zone's edge,
+x = 0, the UAV crossing the hemisphere of radius R at H2), and any variables against any other.
+Angles are shown in degrees (the Datasets hold radians)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tailglide.plots.flight import _figure
+
+#: Variables of a trajectory Dataset offered for plotting: name -> label (SI, angles in deg).
+VARIABLES = {
+    "time": "time [s]", "x": "range x [m]", "h": "altitude h [m]", "airspeed": "airspeed V [m/s]",
+    "vx": "horizontal speed vx [m/s]", "vz": "vertical speed vz [m/s]", "u": "body speed u [m/s]",
+    "w": "body speed w [m/s]", "q": "pitch rate q [deg/s]", "theta": "pitch angle θ [deg]",
+    "alpha": "angle of attack α [deg]", "gamma": "flight-path angle γ [deg]", "CL": "CL", "CD": "CD",
+    "Cm": "Cm", "reynolds": "Reynolds number",
+}
+ANGLES = {"q", "theta", "alpha", "gamma"}
+#: The standard set of the "α, CL, q against time" view.
+TIME_VIEW = ("alpha", "CL", "q")
+
+
+def values(ds, name: str) -> np.ndarray:
+    """A variable (or the time) of a trajectory Dataset as plotted: angles in degrees."""
+    v = np.asarray(ds[name].values, dtype=float)
+    return np.degrees(v) if name in ANGLES else v
+
+
+def zone_figure(datasets, labels, *, zone_radius_m: float, uav_altitude_m: float, uav_speed_m_s: float,
+                crossing_time_s: float, fig=None):
+    """Altitude against range of each flight over the defended hemisphere (centred on the middle of
+    its chord at H2, so released at x = 0 on its edge), the UAV's path across it at H2 and where
+    each was at T_b."""
+    fig = fig if fig is not None else _figure(figsize=(9, 5), layout="constrained")
+    fig.clear()
+    ax = fig.subplots()
+    half = math.sqrt(max(zone_radius_m**2 - uav_altitude_m**2, 0.0))
+    phi = np.linspace(0.0, math.pi, 200)
+    ax.fill(half + zone_radius_m * np.cos(phi), zone_radius_m * np.sin(phi), color="#d6eaf8", alpha=0.6,
+            label=f"defended zone (R = {zone_radius_m:g} m)")
+    ax.plot([0.0, 2 * half], [uav_altitude_m, uav_altitude_m], color="#7f8c8d", lw=2, ls="--",
+            label=f"UAV path at H2 = {uav_altitude_m:g} m, {uav_speed_m_s:g} m/s (chord {2 * half:.0f} m)")
+    x_uav = min(uav_speed_m_s * crossing_time_s, 2 * half)
+    ax.plot([x_uav], [uav_altitude_m], ">", color="#7f8c8d", ms=9)
+    for ds, label in zip(datasets, labels):
+        (line,) = ax.plot(values(ds, "x"), values(ds, "h"), lw=1.6, label=label or "_nolegend_")
+        t = values(ds, "time")
+        if t[0] <= crossing_time_s <= t[-1]:
+            ax.plot(np.interp(crossing_time_s, t, values(ds, "x")), np.interp(crossing_time_s, t, values(ds, "h")),
+                    "o", color=line.get_color(), ms=6)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("range x [m]")
+    ax.set_ylabel("altitude h [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"altitude against range; dots: each flight at T_b = {crossing_time_s:.2f} s", fontsize=10)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def variables_figure(datasets, labels, x: str = "time", ys=TIME_VIEW, *, title: str | None = None, fig=None):
+    """One panel per variable of ``ys`` against ``x`` (names of :data:`VARIABLES`) for each flight."""
+    fig = fig if fig is not None else _figure(figsize=(9, 6), layout="constrained")
+    fig.clear()
+    ys = list(ys) or ["h"]
+    axes = np.atleast_1d(fig.subplots(len(ys), 1, sharex=True))
+    for ax, y in zip(axes, ys):
+        for ds, label in zip(datasets, labels):
+            ax.plot(values(ds, x), values(ds, y), lw=1.4, label=label)
+        ax.set_ylabel(VARIABLES.get(y, y))
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(VARIABLES.get(x, x))
+    if any(label for label in labels):
+        axes[0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return fig
