@@ -13,6 +13,7 @@ from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QFormLayout, QFrame, QGroupBox, QLabel, QScrollArea, QTabWidget, QVBoxLayout, QWidget
 
 from tailglide.config import Scenario, scenario_from_dict
+from tailglide.config.optimization import Optimization
 from tailglide.config.scenario import Aero, Deployment, Deviations, Environment, Mass, Mission, Shape, Solver
 from tailglide.errors import ScenarioError
 from tailglide.gui.fields import field_specs
@@ -25,6 +26,7 @@ PAGES = (
     ("Flight", (("deployment", "Deployment (release)", Deployment), ("mission", "Mission (defended zone)", Mission))),
     ("Solver", (("solver", "Solver", Solver), ("environment", "Environment", Environment))),
     ("Deviations", (("deviations", "Deviations (Monte Carlo draws)", Deviations),)),
+    ("Optimise", (("optimize", "Shape optimisation [optimize] (Run: Shape optimisation)", Optimization),)),
 )
 #: Words of a message that name a field without its key.
 ALIASES = {"L1": "l1_c", "L2": "l2_c"}

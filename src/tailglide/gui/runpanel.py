@@ -10,6 +10,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QStandardItemModel
 from PySide6.QtWidgets import (
     QComboBox,
+    QDoubleSpinBox,
     QFormLayout,
     QGroupBox,
     QHBoxLayout,
@@ -25,7 +26,7 @@ from PySide6.QtWidgets import (
 
 from tailglide.gui import runs
 
-MODES = ("Single flight", "Deployment sweep", "Monte Carlo")
+MODES = ("Single flight", "Deployment sweep", "Monte Carlo", "Parameter sweep", "Shape optimisation")
 MONTECARLO_AVAILABLE = importlib.util.find_spec("tailglide.studies.montecarlo") is not None
 
 
@@ -47,6 +48,10 @@ class RunPanel(QGroupBox):
         self.options.addWidget(self._note("One deterministic flight, as  tailglide simulate  flies it."))
         self.options.addWidget(self._sweep_options())
         self.options.addWidget(self._montecarlo_options())
+        self.options.addWidget(self._parameter_options())
+        self.options.addWidget(self._note("The [optimize] section (Optimise page) in this process, as  tailglide "
+                                          "optimize --scheduler inprocess  runs it; then the shapes before and "
+                                          "after are flown (Optimisation tab)."))
         layout.addWidget(self.options)
         self.mode.currentIndexChanged.connect(self.options.setCurrentIndex)
         if not MONTECARLO_AVAILABLE:
@@ -135,6 +140,44 @@ class RunPanel(QGroupBox):
                                "the numbers do not depend on the chunking."))
         return page
 
+    def _parameter_options(self) -> QWidget:
+        from tailglide.gui.fields import field_specs
+        from tailglide.gui.forms import PAGES
+
+        page = QWidget()
+        form = QFormLayout(page)
+        form.setContentsMargins(0, 0, 0, 0)
+        self.parameter = QComboBox()
+        self.parameter.setToolTip("The scenario field to sweep (every other field as in the form)")
+
+        def add(model, path):
+            for spec in field_specs(model):
+                if spec.kind == "model":
+                    add(spec.model, f"{path}.{spec.name}")
+                elif spec.kind == "float":
+                    self.parameter.addItem(f"{path}.{spec.name} ({spec.label})", f"{path}.{spec.name}")
+
+        for _title, sections in PAGES:
+            for key, _group, model in sections:
+                if key in ("shape", "mass", "deployment", "mission", "aero"):
+                    add(model, key)
+        self.parameter.setCurrentIndex(max(self.parameter.findData("shape.l1_c"), 0))
+        self.start, self.stop = QDoubleSpinBox(), QDoubleSpinBox()
+        for spin, value in ((self.start, 0.3), (self.stop, 1.2)):
+            spin.setRange(-1e6, 1e6)
+            spin.setDecimals(4)
+            spin.setValue(value)
+        self.count = QSpinBox()
+        self.count.setRange(2, 200)
+        self.count.setValue(10)
+        form.addRow("field", self.parameter)
+        form.addRow("from", self.start)
+        form.addRow("to", self.stop)
+        form.addRow("values", self.count)
+        form.addRow(self._note("Range and height at T_b against the field (Table and Trajectory tabs); a value "
+                               "the scenario refuses is listed with its message."))
+        return page
+
     def job(self, scenario):
         """``job(progress, cancelled)`` for the chosen mode (a bad list raises ScenarioError)."""
         mode = self.mode.currentIndex()
@@ -147,7 +190,14 @@ class RunPanel(QGroupBox):
                       if self.speeds.text().strip() else None)
             return functools.partial(runs.sweep, scenario, study=self.study.currentText(), postures_deg=postures,
                                      speeds_m_s=speeds)
-        return functools.partial(runs.monte_carlo, scenario, n_samples=self.samples.value())
+        if mode == 2:
+            return functools.partial(runs.monte_carlo, scenario, n_samples=self.samples.value())
+        if mode == 3:
+            import numpy as np
+
+            values = np.linspace(self.start.value(), self.stop.value(), self.count.value())
+            return functools.partial(runs.parameter_sweep, scenario, key=self.parameter.currentData(), values=values)
+        return functools.partial(runs.optimize, scenario)
 
     def set_running(self, running: bool) -> None:
         self.run_button.setEnabled(not running)
@@ -158,6 +208,7 @@ class RunPanel(QGroupBox):
             self.progress.setRange(0, 0)  # busy until the first report
 
     def report(self, done: int, total: int, text: str) -> None:
-        self.progress.setRange(0, max(total, 1))
+        """``total`` 0: not known (a busy bar)."""
+        self.progress.setRange(0, total if total > 0 else 0)
         self.progress.setValue(done)
         self.status.setText(text)

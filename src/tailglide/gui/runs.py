@@ -21,7 +21,8 @@ COMPILE_HINT = "the first run after installing compiles the kernels once, ~1 min
 MC_CHUNK_SIZE = 500
 
 
-__all__ = ["Cancelled", "RunResult", "single_flight", "sweep", "monte_carlo", "number_list"]
+__all__ = ["Cancelled", "RunResult", "single_flight", "sweep", "monte_carlo", "number_list", "parameter_sweep",
+           "optimize", "with_value"]
 
 
 @dataclass
@@ -34,6 +35,8 @@ class RunResult:
     studies: dict = field(default_factory=dict)  # study name -> Dataset of tailglide.studies.sweep.run_study
     campaign: object = None  # Dataset of tailglide.studies.montecarlo.run_campaign
     statistics: dict | None = None  # tailglide.studies.statistics.summarize of the campaign
+    parameter: dict | None = None  # a parameter sweep: key, values, flights (None where refused), errors
+    optimization: dict | None = None  # summary, range map, flights and tails before and after
     elapsed_s: float = 0.0
 
 
@@ -95,3 +98,77 @@ def monte_carlo(scenario: Scenario, progress: Progress, cancelled: CancelCheck, 
     except Cancelled as exc:
         raise Cancelled(f"Monte Carlo {exc}") from None
     return RunResult("montecarlo", scenario, campaign=ds, statistics=summarize(ds), elapsed_s=time.perf_counter() - t0)
+
+
+def with_value(scenario: Scenario, key: str, value: float) -> Scenario:
+    """``scenario`` with the dotted ``key`` set to ``value``, validated as a file is (a refused value
+    raises :class:`~tailglide.errors.ScenarioError` naming it)."""
+    from tailglide.config import scenario_from_dict
+
+    data = scenario.model_dump()
+    section, _, name = key.rpartition(".")
+    target = data
+    for part in section.split(".") if section else ():
+        target = target[part]
+    target[name] = value
+    return scenario_from_dict(data, source="scenario", base_dir=scenario.base_dir)
+
+
+def parameter_sweep(scenario: Scenario, progress: Progress, cancelled: CancelCheck, *, key: str,
+                    values) -> RunResult:
+    """:func:`tailglide.simulate` of ``scenario`` with ``key`` set to each of ``values`` (any number
+    field); a value the scenario or the flight's set-up refuses is kept with its message and no
+    flight. Cancel between flights."""
+    from tailglide.errors import TailglideError
+    from tailglide.studies.simulate import simulate
+
+    t0 = time.perf_counter()
+    values = [float(v) for v in values]
+    flights, errors = [], []
+    for i, value in enumerate(values):
+        if cancelled():
+            raise Cancelled(f"parameter sweep cancelled after {i} of {len(values)} flights")
+        progress(i, len(values), f"{key} = {value:g}" + (f" ({COMPILE_HINT})" if i == 0 else ""))
+        try:
+            flights.append(simulate(with_value(scenario, key, value)))
+            errors.append("")
+        except TailglideError as exc:
+            flights.append(None)
+            errors.append(str(exc))
+    progress(len(values), len(values), "parameter sweep done")
+    return RunResult("parameter", scenario, parameter={"key": key, "values": values, "flights": flights,
+                                                       "errors": errors}, elapsed_s=time.perf_counter() - t0)
+
+
+def optimize(scenario: Scenario, progress: Progress, cancelled: CancelCheck) -> RunResult:
+    """:func:`tailglide.studies.optimize.run_optimization` of the scenario's ``[optimize]`` section in
+    this process (as ``tailglide optimize --scheduler inprocess``), its files in a temporary folder
+    (exported from there); then the flights before and after."""
+    import tempfile
+
+    from tailglide.io import load_netcdf
+    from tailglide.studies.optimize import DesignProblem, run_optimization
+    from tailglide.studies.simulate import simulate
+
+    t0 = time.perf_counter()
+    out = tempfile.mkdtemp(prefix="tailglide-optimize-")
+
+    def on_event(event: Event) -> None:
+        text = "; ".join(t for t in (event.description, event.info, event.note) if t)
+        progress(event.done, event.total or 0, text or f"{event.done} designs")
+
+    progress(0, 0, f"optimising the shape ({COMPILE_HINT})")
+    try:
+        summary = run_optimization(scenario, out_dir=out, scheduler="inprocess", progress=on_event,
+                                   cancelled=cancelled, verbose=False)
+    except Cancelled as exc:
+        raise Cancelled(f"optimisation {exc}") from None
+    progress(0, 0, "flying the shapes before and after")
+    best = summary.get("best")
+    optimum = (DesignProblem.from_scenario(scenario).design_scenario(best["x"]).replace(name=f"{scenario.name} optimum")
+               if best is not None else None)
+    result = {"summary": summary, "out_dir": out, "map": load_netcdf(f"{out}/range_map.nc"),
+              "before": simulate(scenario), "after": simulate(optimum) if optimum is not None else None,
+              "tail_before": scenario.shape.tail(), "tail_after": optimum.shape.tail() if optimum else None,
+              "optimum": optimum}
+    return RunResult("optimize", scenario, optimization=result, elapsed_s=time.perf_counter() - t0)

@@ -27,11 +27,12 @@ class ResultsView(QSplitter):
         self.dispersion = PlotCanvas("Run a Monte Carlo campaign to see the dispersion")
         self.footprint = PlotCanvas("Run a Monte Carlo campaign to see the footprint")
         self.table = ResultTable()
+        self.study = PlotCanvas("Run a parameter sweep or the shape optimisation to see it here")
         self.views = ViewsPanel()
         self.compare = ComparePanel()
         for widget, title in ((self.trajectory, "Trajectory"), (self.views, "Views"), (self.compare, "Compare"),
-                              (self.shape, "Shape"), (self.aero, "Aerodynamics"), (self.dispersion, "Dispersion"),
-                              (self.footprint, "Footprint"), (self.table, "Table")):
+                              (self.study, "Studies"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
+                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"), (self.table, "Table")):
             self.tabs.addTab(widget, title)
         self.verdict = VerdictPanel()
         self.addWidget(self.tabs)
@@ -58,6 +59,10 @@ class ResultsView(QSplitter):
             study.blockSignals(False)
             study.setVisible(True)
             self._show_study(study.currentText())
+        elif result.kind == "parameter":
+            self._show_parameter(result)
+        elif result.kind == "optimize":
+            self._show_optimization(result)
         else:
             self._show_campaign(result)
 
@@ -102,6 +107,54 @@ class ResultsView(QSplitter):
                                  f"sweep {name}, case {self.verdict.case.currentText()}: "
                                  f"V1 = {values['speed_m_s']:g} m/s, posture {values['posture_deg']:g} deg")
 
+    def _show_parameter(self, result: RunResult) -> None:
+        from tailglide.plots.views import parameter_figure
+
+        p = result.parameter
+        key, values, flights = p["key"], p["values"], p["flights"]
+        nan = float("nan")
+        attr = lambda ds, name: ds.attrs[name] if ds is not None else nan  # noqa: E731
+        ranges = [attr(ds, "range_at_crossing_m") for ds in flights]
+        heights = [attr(ds, "height_at_crossing_m") for ds in flights]
+        success = [bool(ds is not None and ds.attrs["mission_success"]) for ds in flights]
+        self.study.plot(parameter_figure, key, values, ranges, heights, success,
+                        title=f"{result.scenario.name}: {key} swept")
+        rows = [{key: f"{v:g}", "range at T_b [m]": f"{r:.1f}" if ds is not None else "",
+                 "altitude at T_b [m]": f"{h:.1f}" if ds is not None else "",
+                 "constraints met": ("yes" if ok else "NO") if ds is not None else "refused", "note": err}
+                for v, r, h, ok, ds, err in zip(values, ranges, heights, success, flights, p["errors"])]
+        self.table.set_choices([])
+        self.table.set_rows(f"parameter sweep of {key}: {len(values)} values", rows)
+        flown = [(f"{key} = {v:g}", ds) for v, ds in zip(values, flights) if ds is not None]
+        if flown:
+            labels, datasets = zip(*flown)
+            self.trajectory.plot(overlay_figure, list(datasets), list(labels), title=f"{key} swept")
+            self.views.set_flights(datasets, labels, result.scenario)
+        best = max(((r, v) for r, v, ok in zip(ranges, values, success) if ok), default=None)
+        self.verdict.clear(f"parameter sweep of {key}: " + (f"longest range with the constraints met {best[0]:.1f} m "
+                                                             f"at {key} = {best[1]:g}" if best else
+                                                             "no value meets the constraints"))
+        self.tabs.setCurrentWidget(self.study)
+
+    def _show_optimization(self, result: RunResult) -> None:
+        from tailglide.plots.optimize_page import optimisation_figure
+
+        o = result.optimization
+        self.study.plot(optimisation_figure, o["map"], o["before"], o["after"], o["tail_before"], o["tail_after"])
+        flights = [(label, ds) for label, ds in (("before", o["before"]), ("after", o["after"])) if ds is not None]
+        self.trajectory.plot(overlay_figure, [ds for _, ds in flights], [label for label, _ in flights],
+                             title=f"{result.scenario.name}: before and after optimisation")
+        self.views.set_flights([ds for _, ds in flights], [label for label, _ in flights], result.scenario)
+        self.table.set_choices([])
+        self.table.set_rows("optimisation: before and after", optimization_rows(o))
+        shown = o["after"] if o["after"] is not None else o["before"]
+        which = "after optimisation" if o["after"] is not None else "no feasible optimum; before"
+        self.verdict.case.setVisible(False)
+        self.verdict.study.setVisible(False)
+        self.verdict.show_flight(shown.attrs, result.scenario.deployment.altitude_m,
+                                 f"shape optimisation: {result.scenario.name}, {which}")
+        self.tabs.setCurrentWidget(self.study)
+
     def _show_campaign(self, result: RunResult) -> None:
         from tailglide import plots
 
@@ -130,3 +183,29 @@ def overlay_figure(datasets, labels, *, title=None, fig=None):
     fig = trajectory_figure(datasets, labels, title=title, fig=fig)
     distinguish_lines(fig)
     return fig
+
+
+def optimization_rows(o: dict) -> list[dict]:
+    """The table of an optimisation: the shape, range, height and verdict before and after, and
+    what the search did (the summary of :func:`tailglide.studies.optimize.run_optimization`)."""
+    rows = []
+    for label, ds, tail in (("before", o["before"], o["tail_before"]), ("after", o["after"], o["tail_after"])):
+        if ds is None:
+            continue
+        a = ds.attrs
+        rows.append({"design": label, "L1 [c]": f"{tail.gap_chords:.4g}", "L2 [c]": f"{tail.stagger_chords:.4g}",
+                     "range at T_b [m]": f"{a['range_at_crossing_m']:.1f}",
+                     "altitude at T_b [m]": f"{a['height_at_crossing_m']:.1f}",
+                     "constraints met": "yes" if a["mission_success"] else "NO"})
+    s = o["summary"]
+    best = s.get("best") or {}
+    for name, m in s.get("methods", {}).items():
+        rows.append({"design": f"method {name}", "L1 [c]": f"{m['recheck_x'][0]:.4g}" if m.get("recheck_x") else "",
+                     "L2 [c]": f"{m['recheck_x'][1]:.4g}" if m.get("recheck_x") else "",
+                     "range at T_b [m]": f"{m['recheck']['range_m']:.1f}" if m.get("recheck") else "",
+                     "altitude at T_b [m]": f"{m['recheck']['height_m']:.1f}" if m.get("recheck") else "",
+                     "constraints met": m.get("message", "")})
+    if best:
+        rows.append({"design": "gain", "L1 [c]": "", "L2 [c]": "", "range at T_b [m]": f"{best['gain']:+.1%}",
+                     "altitude at T_b [m]": "", "constraints met": f"{s['designs_flown_own_source']} designs flown"})
+    return rows

@@ -220,7 +220,7 @@ class MainWindow(QMainWindow):
 
     def _update_run_button(self) -> None:
         self.run_panel.run_button.setEnabled(self.form.scenario is not None and not self.problem
-                                             and not self.running())
+                                             and not self.running() and not self.run_panel.cancel_button.isEnabled())
 
     def _draw_shape(self) -> None:
         """The shape being edited, valid or not (an overlap is drawn and marked); drawn only when
@@ -345,7 +345,8 @@ class MainWindow(QMainWindow):
 
     # -- exports ---------------------------------------------------------------------------------
     def exporting(self) -> bool:
-        return self.export_thread is not None and self.export_thread.isRunning()
+        """An export is being written or its outcome not yet shown."""
+        return self.export_thread is not None
 
     def export_results(self, path: str | Path | None = None) -> bool:
         """Write the result shown (a file dialog when ``path`` is None) in the worker thread; the
@@ -360,8 +361,10 @@ class MainWindow(QMainWindow):
             self._message(QMessageBox.Icon.Information, "Export running", "The last export is still being written.")
             return False
         if path is None:
-            if self.result.kind == "sweep":
-                path = QFileDialog.getExistingDirectory(self, "Export sweep (one folder per study)", ".")
+            if self.result.kind in ("sweep", "optimize"):
+                title = "Export sweep (one folder per study)" if self.result.kind == "sweep" else \
+                    "Export the optimisation (optimization.json, range_map.nc, optimum.toml)"
+                path = QFileDialog.getExistingDirectory(self, title, ".")
             else:
                 path, chosen = QFileDialog.getSaveFileName(self, "Export results",
                                                            "trajectory.nc" if self.result.kind == "flight"

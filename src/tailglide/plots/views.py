@@ -79,3 +79,24 @@ def variables_figure(datasets, labels, x: str = "time", ys=TIME_VIEW, *, title: 
     if title:
         fig.suptitle(title)
     return fig
+
+
+def parameter_figure(label: str, values, range_m, height_m, success, *, title: str | None = None, fig=None):
+    """Range and height at T_b against a swept parameter: constraints met (filled dots) or not
+    (crosses); NaN where the value was refused."""
+    fig = fig if fig is not None else _figure(figsize=(9, 5), layout="constrained")
+    fig.clear()
+    ax, low = fig.subplots(2, 1, sharex=True)
+    v, r, h = (np.asarray(a, dtype=float) for a in (values, range_m, height_m))
+    ok = np.asarray(success, dtype=bool)
+    for axis, y, name in ((ax, r, "range at $T_b$ [m]"), (low, h, "altitude at $T_b$ [m]")):
+        axis.plot(v, y, "-", color="0.6", lw=1.2)
+        axis.plot(v[ok], y[ok], "o", color="#1e8449", label="constraints met")
+        axis.plot(v[~ok], y[~ok], "x", color="#c0392b", ms=8, mew=2, label="not met (or refused)")
+        axis.set_ylabel(name)
+        axis.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    low.set_xlabel(label)
+    if title:
+        fig.suptitle(title)
+    return fig
