@@ -39,6 +39,14 @@ def _private_cache(tmp_path_factory, monkeypatch):
 
 
 @pytest.fixture(autouse=True)
+def _private_settings(tmp_path_factory):
+    """The window's remembered layout and recent files in a folder of this test, not the user's."""
+    from PySide6.QtCore import QSettings
+
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(tmp_path_factory.mktemp("settings")))
+
+
+@pytest.fixture(autouse=True)
 def _answers(monkeypatch):
     """The answers to "save your changes?" (a modal question would block the test): Discard,
     unless a test pushes others; each question asked is recorded."""

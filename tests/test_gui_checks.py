@@ -8,7 +8,7 @@ import pytest
 
 import tailglide
 from tailglide.gui.window import MainWindow
-from test_gui import EXAMPLES, TIMEOUT_MS, _answers, _private_cache, _run, _same_flight, window  # noqa: F401
+from test_gui import EXAMPLES, TIMEOUT_MS, _answers, _private_cache, _private_settings, _run, _same_flight, window  # noqa: F401
 
 CSV = EXAMPLES / "tables" / "baseline_example.csv"
 

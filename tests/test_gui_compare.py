@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tailglide
-from test_gui import _answers, _private_cache, _run, _type, window  # noqa: F401
+from test_gui import _answers, _private_cache, _private_settings, _run, _type, window  # noqa: F401
 
 
 @pytest.fixture

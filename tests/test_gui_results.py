@@ -6,7 +6,7 @@ import pytest
 
 from tailglide.gui import runs
 from tailglide.gui.results import GOOD, VerdictPanel
-from test_gui import _answers, _private_cache, _run, window  # noqa: F401
+from test_gui import _answers, _private_cache, _private_settings, _run, window  # noqa: F401
 
 CAUTION = "#b9770e"  # the amber of a verdict to read with care
 

@@ -7,7 +7,7 @@ import pytest
 
 import tailglide
 from tailglide.gui.runpanel import MODES
-from test_gui import TIMEOUT_MS, _answers, _export, _private_cache, _run, window  # noqa: F401
+from test_gui import TIMEOUT_MS, _answers, _export, _private_cache, _private_settings, _run, window  # noqa: F401
 
 PARAMETER, OPTIMISE = MODES.index("Parameter sweep"), MODES.index("Shape optimisation")
 

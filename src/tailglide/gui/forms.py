@@ -99,6 +99,8 @@ class ScenarioForm(QWidget):
         self._timer.setInterval(VALIDATE_DELAY_MS)
         self._timer.timeout.connect(self.validate)
         self._clean: dict | None = None  # the form's data when last opened or saved (None: the defaults)
+        self._history: list[dict] = []  # the form's data after each validated change (undo)
+        self._future: list[dict] = []  # changes undone (redo)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         name_spec = next(s for s in field_specs(Scenario) if s.name == "name")
@@ -197,6 +199,7 @@ class ScenarioForm(QWidget):
         self._last_edited.clear()
         self._aero_enabled()
         self._clean = self.data()
+        self._history, self._future = [self._clean], []
         self.validate()
 
     def is_modified(self) -> bool:
@@ -210,6 +213,36 @@ class ScenarioForm(QWidget):
             return
         self._last_edited[key.split(".")[0]] = key
         self._timer.start()  # validated once the typing pauses
+
+    def _apply(self, data: dict) -> None:
+        self._loading = True
+        try:
+            self.name.set_value(data["name"])
+            for key, form in self.sections.items():
+                form.set_data(data[key])
+        finally:
+            self._loading = False
+        self._aero_enabled()
+
+    def undo(self) -> bool:
+        """Back to the form before its last validated change (a pending edit counts as one)."""
+        if self.pending():
+            self.validate()
+        if len(self._history) < 2:
+            return False
+        self._future.append(self._history.pop())
+        self._apply(self._history[-1])
+        self.validate()
+        return True
+
+    def redo(self) -> bool:
+        if not self._future:
+            return False
+        data = self._future.pop()
+        self._history.append(data)
+        self._apply(data)
+        self.validate()
+        return True
 
     def pending(self) -> bool:
         """An edit is waiting for its (debounced) validation."""
@@ -247,6 +280,10 @@ class ScenarioForm(QWidget):
             self.scenario, self.errors = None, str(exc).splitlines()
         if blank:
             self.scenario, self.errors = None, blank + self.errors
+        data = self.data()
+        if not self._loading and self._history and data != self._history[-1]:
+            self._history.append(data)
+            self._future.clear()
         self._mark(self.errors)
         self.validated.emit(self.scenario)
         return self.scenario

@@ -8,11 +8,12 @@ from pathlib import Path
 
 from PySide6.QtCore import QEvent, Qt
 from PySide6.QtGui import QAction, QKeySequence
-from PySide6.QtWidgets import QApplication, QFileDialog, QMainWindow, QMessageBox, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QApplication, QMainWindow, QMessageBox, QSplitter, QVBoxLayout, QWidget
 
-from tailglide.config import Scenario, load_scenario
+from tailglide.config import Scenario
 from tailglide.errors import TailglideError
-from tailglide.gui.canvas import PlotCanvas
+from tailglide.gui.exporting import ExportMixin
+from tailglide.gui.filing import FilesMixin
 from tailglide.gui.forms import ScenarioForm
 from tailglide.gui.preview import AeroPreviewer
 from tailglide.gui.runpanel import RunPanel
@@ -20,26 +21,14 @@ from tailglide.gui.runs import RunResult
 from tailglide.gui.view import ResultsView
 from tailglide.gui.worker import RunThread
 
-SCENARIO_FILTER = "Scenario (*.toml);;All files (*)"
-RESULT_FILTERS = "NetCDF (*.nc);;CSV (*.csv)"
-FIGURE_FILTERS = "PNG (*.png);;PDF (*.pdf)"
 #: Window shortcuts that win over a text field's own binding of the same keys (Ctrl+E moves a
 #: QLineEdit's cursor to the end on Linux, so the export never fired while a field had focus).
-WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E")
-
-
-def with_filter_suffix(path: str, chosen_filter: str) -> str:
-    """``path`` with the suffix of the file-type filter chosen in the dialog when it has none
-    (a name typed without an extension under "CSV (*.csv)" is written as CSV, not NetCDF)."""
-    if not path or Path(path).suffix:
-        return path
-    match = re.search(r"\(\*(\.[A-Za-z0-9]+)", chosen_filter or "")
-    return path + match.group(1) if match else path
+WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E", "Ctrl+Z", "Ctrl+Shift+Z")
 #: Least width of the form's column [px]: the labels and spin boxes fit (it was squeezed to 200 px).
 FORM_MIN_WIDTH = 400
 
 
-class MainWindow(QMainWindow):
+class MainWindow(FilesMixin, ExportMixin, QMainWindow):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.path: Path | None = None
@@ -67,6 +56,7 @@ class MainWindow(QMainWindow):
         self.run_panel.cancel_requested.connect(self.cancel)
         self._validated(self.form.scenario)
         self._update_title()
+        self.restore_layout()
         self._window_keys = [QKeySequence(s) for s in WINDOW_SHORTCUTS]
         QApplication.instance().installEventFilter(self)
 
@@ -111,7 +101,10 @@ class MainWindow(QMainWindow):
             return act
 
         files = self.menuBar().addMenu("&File")
+        action(files, "&New scenario", self.new_scenario, QKeySequence.StandardKey.New, "The defaults (paper baseline)")
         action(files, "&Open scenario…", self.open_scenario, QKeySequence.StandardKey.Open, "Read a scenario TOML file")
+        self.recent_menu = files.addMenu("Open &recent")
+        self._fill_recent_menu()
         action(files, "&Save scenario", self.save_scenario, QKeySequence.StandardKey.Save)
         action(files, "Save scenario &as…", lambda: self.save_scenario(ask=True), QKeySequence.StandardKey.SaveAs)
         files.addSeparator()
@@ -120,6 +113,9 @@ class MainWindow(QMainWindow):
         action(files, "Export &figure…", self.export_figure, "Ctrl+Shift+E", "The figure shown, as PNG or PDF")
         files.addSeparator()
         action(files, "&Quit", self.close, QKeySequence.StandardKey.Quit)
+        edit = self.menuBar().addMenu("&Edit")
+        action(edit, "&Undo", self.form.undo, "Ctrl+Z", "Undo the last change of the form")
+        action(edit, "&Redo", self.form.redo, "Ctrl+Shift+Z", "Redo a change undone")
         run = self.menuBar().addMenu("&Run")
         action(run, "&Run", self.run, "F5")
         action(run, "&Cancel", self.cancel, "Esc")
@@ -149,62 +145,6 @@ class MainWindow(QMainWindow):
     def _update_title(self) -> None:
         name = self.path.name if self.path else "unsaved scenario"
         self.setWindowTitle(f"tailglide — {name}" + (" *" if self.form.is_modified() else ""))
-
-    def may_discard_edits(self, doing: str) -> bool:
-        """True if there are no unsaved edits, or the user saves or discards them (asked, with
-        Save / Discard / Cancel) before ``doing`` ("opening another scenario", "quitting")."""
-        if not self.form.is_modified():
-            return True
-        buttons = QMessageBox.StandardButton
-        answer = QMessageBox.question(self, "Unsaved changes",
-                                      f"The scenario has changes that are not saved. Save them before {doing}?",
-                                      buttons.Save | buttons.Discard | buttons.Cancel, buttons.Save)
-        if answer == buttons.Save:
-            return self.save_scenario()
-        return answer == buttons.Discard
-
-    # -- scenario files --------------------------------------------------------------------------
-    def open_scenario(self, path: str | Path | None = None) -> bool:
-        if not self.may_discard_edits("opening another scenario"):
-            return False
-        if path is None:
-            path, _ = QFileDialog.getOpenFileName(self, "Open scenario", str(self.path.parent if self.path else "."),
-                                                  SCENARIO_FILTER)
-            if not path:
-                return False
-        try:
-            scenario = load_scenario(path)
-        except TailglideError as exc:
-            self._message(QMessageBox.Icon.Critical, "Cannot open scenario", str(exc))
-            return False
-        self.path = Path(path)
-        self.form.set_scenario(scenario)
-        self._update_title()
-        self.statusBar().showMessage(f"opened {path}")
-        return True
-
-    def save_scenario(self, path: str | Path | None = None, *, ask: bool = False) -> bool:
-        from tailglide.config.dump import save_scenario
-
-        scenario = self._valid_scenario()
-        if scenario is None:
-            return False
-        if path is None and (ask or self.path is None):
-            path, _ = QFileDialog.getSaveFileName(self, "Save scenario", str(self.path or f"{scenario.name}.toml"),
-                                                  SCENARIO_FILTER)
-            if not path:
-                return False
-        path = Path(path) if path is not None else self.path
-        try:
-            save_scenario(scenario, path)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Cannot save scenario", f"{path}: {exc}")
-            return False
-        self.path = path
-        self.form.set_scenario(load_scenario(path))  # relative table path now from the new file
-        self._update_title()
-        self.statusBar().showMessage(f"saved {path}")
-        return True
 
     # -- previews and checks ----------------------------------------------------------------------
     def _validated(self, scenario: Scenario | None) -> None:
@@ -343,76 +283,6 @@ class MainWindow(QMainWindow):
         if result.kind == "flight":
             self.view.compare.add(result)  # kept to compare with the next runs
 
-    # -- exports ---------------------------------------------------------------------------------
-    def exporting(self) -> bool:
-        """An export is being written or its outcome not yet shown."""
-        return self.export_thread is not None
-
-    def export_results(self, path: str | Path | None = None) -> bool:
-        """Write the result shown (a file dialog when ``path`` is None) in the worker thread; the
-        status bar says what was written (:attr:`exported`). False if nothing was started."""
-        from tailglide.gui import export
-
-        if self.result is None:
-            self._message(QMessageBox.Icon.Information, "Nothing to export",
-                          "Run a flight, a sweep or a campaign first.")
-            return False
-        if self.exporting():
-            self._message(QMessageBox.Icon.Information, "Export running", "The last export is still being written.")
-            return False
-        if path is None:
-            if self.result.kind in ("sweep", "optimize"):
-                title = "Export sweep (one folder per study)" if self.result.kind == "sweep" else \
-                    "Export the optimisation (optimization.json, range_map.nc, optimum.toml)"
-                path = QFileDialog.getExistingDirectory(self, title, ".")
-            else:
-                path, chosen = QFileDialog.getSaveFileName(self, "Export results",
-                                                           "trajectory.nc" if self.result.kind == "flight"
-                                                           else "montecarlo.nc", RESULT_FILTERS)
-                path = with_filter_suffix(path, chosen)
-            if not path:
-                return False
-        result = self.result
-        self.exported = []
-        thread = RunThread(lambda progress, cancelled: export.export_results(result, path), self)
-        thread.succeeded.connect(self._exported)
-        thread.failed.connect(lambda message, details: self._message(QMessageBox.Icon.Critical, "Export failed",
-                                                                     message, details))
-        thread.finished.connect(lambda: self._export_finished(thread))
-        self.export_thread = thread
-        self.statusBar().showMessage(f"writing {path}…")
-        thread.start()
-        return True
-
-    def _export_finished(self, thread: RunThread) -> None:
-        if self.export_thread is thread:
-            self.export_thread = None
-        thread.deleteLater()
-
-    def _exported(self, written) -> None:
-        self.exported = list(written)
-        self.statusBar().showMessage("wrote " + ", ".join(map(str, written)))
-
-    def export_figure(self, path: str | Path | None = None) -> Path | None:
-        from tailglide.io import save_figure
-
-        canvas = self.plots.currentWidget()
-        if not isinstance(canvas, PlotCanvas) or not canvas.has_plot:
-            self._message(QMessageBox.Icon.Information, "No figure", "The tab shown has no figure to export.")
-            return None
-        if path is None:
-            path, chosen = QFileDialog.getSaveFileName(self, "Export figure", "figure.png", FIGURE_FILTERS)
-            path = with_filter_suffix(path, chosen)
-            if not path:
-                return None
-        try:
-            out = save_figure(canvas.figure, path, dpi=150)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Export failed", str(exc))
-            return None
-        self.statusBar().showMessage(f"wrote {out}")
-        return out
-
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt override)
         if not self.may_discard_edits("quitting"):
             event.ignore()
@@ -423,5 +293,6 @@ class MainWindow(QMainWindow):
         if self.exporting():
             self.export_thread.wait()  # a file half-written is never left: let it finish
         self.previewer.wait()
+        self.save_layout()
         QApplication.instance().removeEventFilter(self)
         super().closeEvent(event)
