@@ -56,8 +56,12 @@ class ExportMixin:
             if not path:
                 return False
         result = self.result
+        return self._write_in_worker(lambda progress, cancelled: export.export_results(result, path), path)
+
+    def _write_in_worker(self, job, path) -> bool:
+        """Run ``job(progress, cancelled) -> paths written`` in the worker thread (one at a time)."""
         self.exported = []
-        thread = RunThread(lambda progress, cancelled: export.export_results(result, path), self)
+        thread = RunThread(job, self)
         thread.succeeded.connect(self._exported)
         thread.failed.connect(lambda message, details: self._message(QMessageBox.Icon.Critical, "Export failed",
                                                                      message, details))
@@ -88,10 +92,14 @@ class ExportMixin:
             path = with_filter_suffix(path, chosen)
             if not path:
                 return None
+        fig = canvas.figure
+        stamp = fig.text(0.004, 0.004, self.stamp_text(), fontsize=6, color="0.45", ha="left", va="bottom")
         try:
-            out = save_figure(canvas.figure, path, dpi=150)
+            out = save_figure(fig, path, dpi=150)
         except (OSError, ValueError) as exc:
             self._message(QMessageBox.Icon.Critical, "Export failed", str(exc))
             return None
+        finally:
+            stamp.remove()
         self.statusBar().showMessage(f"wrote {out}")
         return out

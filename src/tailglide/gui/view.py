@@ -28,11 +28,13 @@ class ResultsView(QSplitter):
         self.footprint = PlotCanvas("Run a Monte Carlo campaign to see the footprint")
         self.table = ResultTable()
         self.study = PlotCanvas("Run a parameter sweep or the shape optimisation to see it here")
+        self.histograms = PlotCanvas("Run a Monte Carlo campaign to see its histograms and P(success)")
         self.views = ViewsPanel()
         self.compare = ComparePanel()
         for widget, title in ((self.trajectory, "Trajectory"), (self.views, "Views"), (self.compare, "Compare"),
                               (self.study, "Studies"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
-                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"), (self.table, "Table")):
+                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"),
+                              (self.histograms, "Histograms"), (self.table, "Table")):
             self.tabs.addTab(widget, title)
         self.verdict = VerdictPanel()
         self.addWidget(self.tabs)
@@ -160,7 +162,8 @@ class ResultsView(QSplitter):
 
         ds, stats = result.campaign, result.statistics
         n = min(MC_TRAJECTORIES, ds.sizes["sample"])
-        self.views.set_flights([ds.isel(sample=i) for i in range(n)], [""] * n, result.scenario)
+        self.views.set_flights([ds.isel(sample=i) for i in range(n)], [None] * n, result.scenario)
+        self.histograms.plot(campaign_figure, ds, stats, result.scenario.name)
         self.trajectory.plot(plots.trajectory_figure, [ds.isel(sample=i) for i in range(n)],
                              title=f"{result.scenario.name}: first {n} of {ds.sizes['sample']:,} Monte Carlo flights")
         for canvas, name in ((self.dispersion, "dispersion_figure"), (self.footprint, "footprint_figure")):
@@ -209,3 +212,28 @@ def optimization_rows(o: dict) -> list[dict]:
         rows.append({"design": "gain", "L1 [c]": "", "L2 [c]": "", "range at T_b [m]": f"{best['gain']:+.1%}",
                      "altitude at T_b [m]": "", "constraints met": f"{s['designs_flown_own_source']} designs flown"})
     return rows
+
+
+def convergence(success, confidence: float, points: int = 120):
+    """P(success) after the first n flights, at about ``points`` n spaced logarithmically, with the
+    Wilson interval of :func:`tailglide.studies.statistics.wilson_interval`: (n, p, low, high)."""
+    import numpy as np
+
+    from tailglide.studies.statistics import wilson_interval
+
+    ok = np.asarray(success, dtype=bool)
+    n = np.unique(np.geomspace(1, ok.size, min(points, ok.size)).round().astype(int))
+    hits = np.cumsum(ok)[n - 1]
+    bands = np.array([wilson_interval(int(k), int(m), confidence) for k, m in zip(hits, n)])
+    return n, hits / n, bands[:, 0], bands[:, 1]
+
+
+def campaign_figure(ds, stats: dict, name: str, *, fig=None):
+    """Histograms of a campaign's range and height at T_b and the convergence of P(success)."""
+    from tailglide.plots.campaign_summary import campaign_summary_figure
+
+    n, p, lo, hi = convergence(ds["mission_success"].values, stats["confidence"])
+    return campaign_summary_figure(ds["range_at_crossing_m"].values, ds["height_at_crossing_m"].values,
+                                   ds["mission_success"].values, n, p, lo, hi,
+                                   chord_length_m=float(ds.attrs["chord_length_m"]), confidence=stats["confidence"],
+                                   title=f"{name}: {ds.sizes['sample']:,} Monte Carlo flights", fig=fig)

@@ -16,6 +16,7 @@ from tailglide.gui.exporting import ExportMixin
 from tailglide.gui.filing import FilesMixin
 from tailglide.gui.forms import ScenarioForm
 from tailglide.gui.preview import AeroPreviewer
+from tailglide.gui.reporting import ReportMixin
 from tailglide.gui.runpanel import RunPanel
 from tailglide.gui.runs import RunResult
 from tailglide.gui.view import ResultsView
@@ -28,7 +29,7 @@ WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E", "Ctrl+Z", "Ctrl+Shift+Z")
 FORM_MIN_WIDTH = 400
 
 
-class MainWindow(FilesMixin, ExportMixin, QMainWindow):
+class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.path: Path | None = None
@@ -110,12 +111,17 @@ class MainWindow(FilesMixin, ExportMixin, QMainWindow):
         files.addSeparator()
         action(files, "Export &results…", self.export_results, "Ctrl+E",
                "NetCDF or CSV (as the command line writes them)")
-        action(files, "Export &figure…", self.export_figure, "Ctrl+Shift+E", "The figure shown, as PNG or PDF")
+        action(files, "Export &figure…", self.export_figure, "Ctrl+Shift+E",
+               "The figure shown, as PNG or PDF, stamped with the scenario")
+        action(files, "&Report (PDF)…", self.export_report, "Ctrl+P", "One page: scenario, verdict, trajectory")
         files.addSeparator()
         action(files, "&Quit", self.close, QKeySequence.StandardKey.Quit)
         edit = self.menuBar().addMenu("&Edit")
         action(edit, "&Undo", self.form.undo, "Ctrl+Z", "Undo the last change of the form")
         action(edit, "&Redo", self.form.redo, "Ctrl+Shift+Z", "Redo a change undone")
+        edit.addSeparator()
+        action(edit, "&Copy verdict and table", self.copy_results, "Ctrl+Shift+C",
+               "The verdict and the table shown, tab-separated, to the clipboard")
         run = self.menuBar().addMenu("&Run")
         action(run, "&Run", self.run, "F5")
         action(run, "&Cancel", self.cancel, "Esc")
