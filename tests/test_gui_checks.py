@@ -106,6 +106,7 @@ def test_automatic_values_show_the_computed_number(qtbot, gui):
     settle(qtbot, gui)
     text = gui.form.editor("solver.dt_s").spin.text()
     assert text.startswith("auto (") and "s)" in text
+    assert gui.form.status.text() == "scenario valid"  # not "checking ..." once the check is done
 
 
 def test_overlapping_shape_is_drawn_with_the_overlap(qtbot, gui):

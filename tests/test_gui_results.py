@@ -81,4 +81,4 @@ def test_six_curves_can_be_told_apart(qtbot, gui):
     lines = [ln for ln in ax.get_lines() if not ln.get_label().startswith("_")]
     assert len(lines) == 6
     assert len({(ln.get_linestyle(), ln.get_marker()) for ln in lines}) == 6
-    assert len(ax.get_legend().get_texts()) == 6
+    assert len(gui.trajectory.figure.legends[0].get_texts()) == 6

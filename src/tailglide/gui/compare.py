@@ -71,6 +71,16 @@ def difference_rows(runs: list[tuple[str, RunResult]]) -> list[dict]:
     return rows
 
 
+def legend_labels(runs, rows, most: int = 3) -> list[str]:
+    """Each run's legend entry: its label and name, with the values of (at most ``most``) keys that differ."""
+    keys = [r for r in rows if r["kind"] == "parameter"][:most]
+    out = []
+    for label, result in runs:
+        values = ", ".join(f"{r[''].rsplit('.', 1)[-1]} = {r[label]}" for r in keys)
+        out.append(f"{label} {result.scenario.name}" + (f" ({values})" if values else ""))
+    return out
+
+
 class ComparePanel(QWidget):
     """The list of runs, their overlay and the table of what differs."""
 
@@ -95,16 +105,17 @@ class ComparePanel(QWidget):
         self.table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
         self.table.verticalHeader().setVisible(False)
-        right = QSplitter(Qt.Orientation.Vertical)
-        right.addWidget(self.overlay)
-        right.addWidget(self.table)
-        right.setStretchFactor(0, 3)
-        right.setStretchFactor(1, 2)
+        self.table.verticalHeader().setDefaultSectionSize(22)
+        column = QSplitter(Qt.Orientation.Vertical)
+        column.addWidget(left)
+        column.addWidget(self.table)
+        column.setStretchFactor(0, 1)
+        column.setStretchFactor(1, 3)
         split = QSplitter(Qt.Orientation.Horizontal)
-        split.addWidget(left)
-        split.addWidget(right)
+        split.addWidget(column)
+        split.addWidget(self.overlay)
         split.setStretchFactor(1, 1)
-        split.setSizes([230, 800])
+        split.setSizes([330, 760])
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(split)
@@ -167,9 +178,9 @@ class ComparePanel(QWidget):
             self.table.setRowCount(0)
             self.table.setColumnCount(0)
             return
-        labels = [f"{label} {r.scenario.name}" for label, r in runs]
-        self.overlay.plot(overlay_figure, [r.flight for _, r in runs], labels, title="runs compared")
-        self._fill(difference_rows(runs), [label for label, _ in runs])
+        rows = difference_rows(runs)
+        self.overlay.plot(overlay_figure, [r.flight for _, r in runs], legend_labels(runs, rows), title="runs compared")
+        self._fill(rows, [label for label, _ in runs])
 
     def _fill(self, rows: list[dict], labels: list[str]) -> None:
         columns = ["", *labels]

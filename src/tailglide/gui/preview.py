@@ -159,6 +159,10 @@ class AeroPreviewer(QObject):
         self._pending = scenario
         self._timer.start()
 
+    def waiting(self) -> bool:
+        """A newer request waits to start (the result just delivered is not the last one)."""
+        return self._timer.isActive()
+
     def busy(self) -> bool:
         """A preview is pending, running, or its result not yet delivered."""
         return self._timer.isActive() or self.thread is not None

@@ -51,7 +51,7 @@ class RunPanel(QGroupBox):
         self.options.addWidget(self._parameter_options())
         self.options.addWidget(self._note("The [optimize] section (Optimise page) in this process, as  tailglide "
                                           "optimize --scheduler inprocess  runs it; then the shapes before and "
-                                          "after are flown (Optimisation tab)."))
+                                          "after are flown (Studies tab)."))
         layout.addWidget(self.options)
         self.mode.currentIndexChanged.connect(self.options.setCurrentIndex)
         if not MONTECARLO_AVAILABLE:

@@ -179,12 +179,18 @@ class ResultsView(QSplitter):
 
 def overlay_figure(datasets, labels, *, title=None, fig=None):
     """:func:`tailglide.plots.trajectory_figure` of several flights, each curve with its own line style
-    and marker (:func:`tailglide.plots.styles.distinguish_lines`)."""
+    and marker (:func:`tailglide.plots.styles.distinguish_lines`), the legend below the panels."""
     from tailglide.plots import trajectory_figure
     from tailglide.plots.styles import distinguish_lines
 
     fig = trajectory_figure(datasets, labels, title=title, fig=fig)
     distinguish_lines(fig)
+    first = fig.axes[0]
+    if first.get_legend() is not None:  # below the panels: long labels do not squeeze them
+        handles, names = first.get_legend_handles_labels()
+        first.get_legend().remove()
+        fig.legend(handles, names, loc="outside lower center", fontsize=8,
+                   ncols=1 if max(map(len, names)) > 40 else min(len(names), 3))
     return fig
 
 

@@ -25,6 +25,9 @@ from tailglide.gui.worker import RunThread
 #: Window shortcuts that win over a text field's own binding of the same keys (Ctrl+E moves a
 #: QLineEdit's cursor to the end on Linux, so the export never fired while a field had focus).
 WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E", "Ctrl+Z", "Ctrl+Shift+Z")
+#: What each kind of result is called in the status.
+KIND_WORDS = {"flight": "flight", "sweep": "sweep", "montecarlo": "Monte Carlo", "parameter": "parameter sweep",
+              "optimize": "shape optimisation"}
 #: Least width of the form's column [px]: the labels and spin boxes fit (it was squeezed to 200 px).
 FORM_MIN_WIDTH = 400
 
@@ -215,7 +218,7 @@ class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
 
         self.problem = message
         keys = list(dict.fromkeys([*keys, *keys_named(message, self.form.editors())])) if message else []
-        self.form.checking = self.previewer.busy()
+        self.form.checking = self.previewer.waiting()
         self.form.set_external_errors({k: message for k in keys} if keys else ({"": message} if message else {}))
         self._update_run_button()
 
@@ -263,9 +266,9 @@ class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
         self._update_run_button()
         self.run_panel.status.setText(text)
         self.statusBar().showMessage(text)
-        if stopped:
+        if stopped or self.run_panel.progress.maximum() == 0:  # a busy bar stops
             self.run_panel.progress.setRange(0, 1)
-            self.run_panel.progress.setValue(0)
+            self.run_panel.progress.setValue(0 if stopped else 1)
 
     def _thread_finished(self) -> None:
         if self.run_panel.cancel_button.isEnabled():  # ended without reporting (cannot happen for an Exception)
@@ -284,7 +287,7 @@ class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
 
     def _succeeded(self, result: RunResult) -> None:
         self.result = result
-        self._done(f"{result.kind} done in {result.elapsed_s:.2f} s")
+        self._done(f"{KIND_WORDS.get(result.kind, result.kind)} done in {result.elapsed_s:.2f} s")
         self.view.show_result(result)
         if result.kind == "flight":
             self.view.compare.add(result)  # kept to compare with the next runs
