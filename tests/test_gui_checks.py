@@ -180,3 +180,16 @@ def test_keys_of_step_message(gui, key):
     from tailglide.gui.checks import keys_named
 
     assert keys_named("solver.dt_s = 0.5 s: RK4 is unstable; allowed: dt_s < 0.01 s", gui.form.editors()) == [key]
+
+
+def test_a_file_giving_cmq_with_the_builtin_model_keeps_it(qtbot, gui, tmp_path):
+    """Parity with the command line: a scenario file that gives Cm_q with the built-in model flies
+    it there, so the window shows it ticked (and it can be unticked)."""
+    path = tmp_path / "cmq.toml"
+    path.write_text("[aero]\nsource = \"builtin\"\ncmq_per_rad = -5.0\n")
+    assert gui.open_scenario(path)
+    cmq = gui.form.editor("aero.cmq_per_rad")
+    assert cmq.isEnabled() and cmq.given.isChecked() and gui.form.scenario.aero.cmq_per_rad == -5.0
+    cmq.given.setChecked(False)
+    settle(qtbot, gui)
+    assert not cmq.isEnabled() and gui.form.scenario.aero.cmq_per_rad is None

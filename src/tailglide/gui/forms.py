@@ -181,8 +181,9 @@ class ScenarioForm(QWidget):
                 data["aero"][key] = None
         return data
 
-    def set_scenario(self, scenario: Scenario, *, source: str | None = None) -> None:
-        """Show ``scenario`` (its ``base_dir`` becomes the form's)."""
+    def set_scenario(self, scenario: Scenario) -> None:
+        """Show ``scenario`` (its ``base_dir`` becomes the form's). Messages name it "scenario", not
+        the file it came from: what they refuse is in the form."""
         self._loading = True
         try:
             self.name.set_value(scenario.name)
