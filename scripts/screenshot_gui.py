@@ -83,6 +83,7 @@ def main() -> int:
         wait(lambda: window.result is not before and not window.running())
 
     window.run_panel.mode.setCurrentText(args.mode)
+    window.run_panel.optimize_out.setText(tempfile.mkdtemp())  # an optimisation's files, not kept
     fly(_assignments(args.set))
     if args.then:
         fly(_assignments(args.then))

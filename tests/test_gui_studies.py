@@ -38,7 +38,8 @@ def test_parameter_sweep_of_any_field(qtbot, gui, tmp_path):
     assert written[0].read_text().splitlines()[0].startswith("value")
 
 
-def _small_optimisation(gui):
+def _small_optimisation(gui, out):
+    gui.run_panel.optimize_out.setText(str(out))  # tailglide optimize --out
     form = gui.form
     form.editor("optimize.method").set_value("grid")
     form.editor("optimize.grid_parts").set_value(2)
@@ -50,7 +51,7 @@ def _small_optimisation(gui):
 def test_optimisation_page_runs_the_optimize_section(qtbot, gui, tmp_path):
     from tailglide.studies.optimize import run_optimization
 
-    scenario = _small_optimisation(gui)
+    scenario = _small_optimisation(gui, tmp_path / "opt")
     assert scenario.optimize.method == "grid" and scenario.optimize.grid_parts == 2
     reports = []
     gui.run_panel.mode.setCurrentIndex(OPTIMISE)
@@ -67,12 +68,15 @@ def test_optimisation_page_runs_the_optimize_section(qtbot, gui, tmp_path):
     assert len(gui.view.study.figure.axes) >= 3  # the range map (and its colour bar), the flights, the sections
     designs = [gui.table.table.item(i, 0).text() for i in range(gui.table.table.rowCount())]
     assert designs[:2] == ["before", "after"]
-    written = _export(qtbot, gui, tmp_path)
+    assert {"optimization.json", "optimum.toml", "range_map.nc"} <= {p.name for p in (tmp_path / "opt").iterdir()}
+    assert not gui.run()  # the folder holds an optimisation now: refused unless resumed, as tailglide optimize does
+    assert "already holds an optimisation" in gui.message_box.text()
+    written = _export(qtbot, gui, tmp_path / "copy")
     assert sorted(p.name for p in written) == ["optimization.json", "optimum.toml", "range_map.nc"]
 
 
-def test_optimisation_can_be_cancelled(qtbot, gui):
-    _small_optimisation(gui)
+def test_optimisation_can_be_cancelled(qtbot, gui, tmp_path):
+    _small_optimisation(gui, tmp_path / "opt")
     gui.run_panel.mode.setCurrentIndex(OPTIMISE)
     assert gui.run()
     gui.cancel()

@@ -22,6 +22,7 @@ from PySide6.QtWidgets import (
 )
 
 from tailglide.gui.canvas import PlotCanvas
+from tailglide.gui.figures import overlay_figure
 from tailglide.gui.runs import RunResult
 
 #: Verdict rows of the comparison: label -> (flight attribute, format).
@@ -170,8 +171,6 @@ class ComparePanel(QWidget):
         self.refresh()
 
     def refresh(self) -> None:
-        from tailglide.gui.view import overlay_figure
-
         runs = self.checked()
         if not runs:
             self.overlay.show_message("Tick runs in the list to overlay them")

@@ -1,6 +1,7 @@
 """Reporting from the window: the verdict and the table shown copied to the clipboard (tab-separated,
 ready for a spreadsheet), the stamp written on exported figures (which scenario, which version,
-when), and a one-page PDF report of the run (matplotlib's PdfPages, written in the worker)."""
+when), and a one-page PDF report of the run (one A4 figure saved as PDF through
+:func:`tailglide.io.save_figure`, in the worker)."""
 
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ class ReportMixin:
 
     def export_report(self, path: str | Path | None = None) -> bool:
         """A one-page PDF of the run shown: scenario, verdict and its six trajectory panels."""
-        from tailglide.gui.view import overlay_figure
+        from tailglide.gui.figures import overlay_figure
         from tailglide.plots.report import report_figure
 
         if self.result is None or self.result.kind not in ("flight", "montecarlo", "sweep", "parameter", "optimize"):
@@ -81,13 +82,9 @@ class ReportMixin:
         blocks = self.report_blocks()
 
         def job(progress, cancelled):
-            from matplotlib.backends.backend_pdf import PdfPages
-
-            from tailglide.io import atomic_path
+            from tailglide.io import save_figure
 
             fig = report_figure(title, blocks, overlay_figure, list(flights), list(labels))
-            with atomic_path(path) as tmp, PdfPages(tmp) as pdf:
-                pdf.savefig(fig)
-            return [Path(path)]
+            return [save_figure(fig, path)]  # one figure: one page of PDF, written atomically
 
         return self._write_in_worker(job, path)

@@ -49,9 +49,7 @@ class RunPanel(QGroupBox):
         self.options.addWidget(self._sweep_options())
         self.options.addWidget(self._montecarlo_options())
         self.options.addWidget(self._parameter_options())
-        self.options.addWidget(self._note("The [optimize] section (Optimise page) in this process, as  tailglide "
-                                          "optimize --scheduler inprocess  runs it; then the shapes before and "
-                                          "after are flown (Studies tab)."))
+        self.options.addWidget(self._optimize_options())
         layout.addWidget(self.options)
         self.mode.currentIndexChanged.connect(self.options.setCurrentIndex)
         if not MONTECARLO_AVAILABLE:
@@ -178,6 +176,32 @@ class RunPanel(QGroupBox):
                                "the scenario refuses is listed with its message."))
         return page
 
+    def _optimize_options(self) -> QWidget:
+        from PySide6.QtWidgets import QCheckBox
+
+        page = QWidget()
+        form = QFormLayout(page)
+        form.setContentsMargins(0, 0, 0, 0)
+        self.optimize_out = QLineEdit()
+        self.optimize_out.setPlaceholderText("default: NAME-optimization beside the scenario")
+        self.optimize_out.setToolTip("Folder of the optimisation's files (tailglide optimize --out)")
+        self.optimize_resume = QCheckBox("continue the optimisation in that folder (--resume)")
+        form.addRow("files in", self.optimize_out)
+        form.addRow(self.optimize_resume)
+        form.addRow(self._note("The [optimize] section (Optimise page) in this process, as  tailglide optimize "
+                               "--scheduler inprocess  runs it; then the shapes before and after are flown "
+                               "(Studies tab)."))
+        return page
+
+    def optimize_dir(self, scenario):
+        """The optimisation's folder: the one typed, else NAME-optimization beside the scenario."""
+        from pathlib import Path
+
+        text = self.optimize_out.text().strip()
+        base = Path(scenario.base_dir)
+        return (base / text if not Path(text).is_absolute() else Path(text)) if text else \
+            base / f"{scenario.name.replace(' ', '_')}-optimization"
+
     def job(self, scenario):
         """``job(progress, cancelled)`` for the chosen mode (a bad list raises ScenarioError)."""
         mode = self.mode.currentIndex()
@@ -197,7 +221,14 @@ class RunPanel(QGroupBox):
 
             values = np.linspace(self.start.value(), self.stop.value(), self.count.value())
             return functools.partial(runs.parameter_sweep, scenario, key=self.parameter.currentData(), values=values)
-        return functools.partial(runs.optimize, scenario)
+        out = self.optimize_dir(scenario)
+        started = (out / "optimization.json").exists() or any(out.glob("evaluations_*.nc"))
+        if started and not self.optimize_resume.isChecked():
+            from tailglide.errors import ScenarioError
+
+            raise ScenarioError(f"{out} already holds an optimisation; tick \"continue the optimisation in that "
+                                "folder\" to resume it, or choose another folder")
+        return functools.partial(runs.optimize, scenario, out_dir=out, resume=self.optimize_resume.isChecked())
 
     def set_running(self, running: bool) -> None:
         self.run_button.setEnabled(not running)

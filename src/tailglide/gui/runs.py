@@ -140,18 +140,17 @@ def parameter_sweep(scenario: Scenario, progress: Progress, cancelled: CancelChe
                                                        "errors": errors}, elapsed_s=time.perf_counter() - t0)
 
 
-def optimize(scenario: Scenario, progress: Progress, cancelled: CancelCheck) -> RunResult:
+def optimize(scenario: Scenario, progress: Progress, cancelled: CancelCheck, *, out_dir,
+             resume: bool = False) -> RunResult:
     """:func:`tailglide.studies.optimize.run_optimization` of the scenario's ``[optimize]`` section in
-    this process (as ``tailglide optimize --scheduler inprocess``), its files in a temporary folder
-    (exported from there); then the flights before and after."""
-    import tempfile
-
+    this process, its files in ``out_dir`` (as ``tailglide optimize --out DIR --scheduler inprocess
+    [--resume]``); then the flights before and after."""
     from tailglide.io import load_netcdf
     from tailglide.studies.optimize import DesignProblem, run_optimization
     from tailglide.studies.simulate import simulate
 
     t0 = time.perf_counter()
-    out = tempfile.mkdtemp(prefix="tailglide-optimize-")
+    out = str(out_dir)
 
     def on_event(event: Event) -> None:
         text = "; ".join(t for t in (event.description, event.info, event.note) if t)
@@ -159,7 +158,7 @@ def optimize(scenario: Scenario, progress: Progress, cancelled: CancelCheck) -> 
 
     progress(0, 0, f"optimising the shape ({COMPILE_HINT})")
     try:
-        summary = run_optimization(scenario, out_dir=out, scheduler="inprocess", progress=on_event,
+        summary = run_optimization(scenario, out_dir=out, resume=resume, scheduler="inprocess", progress=on_event,
                                    cancelled=cancelled, verbose=False)
     except Cancelled as exc:
         raise Cancelled(f"optimisation {exc}") from None
