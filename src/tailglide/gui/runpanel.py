@@ -10,6 +10,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QStandardItemModel
 from PySide6.QtWidgets import (
     QComboBox,
+    QDoubleSpinBox,
     QFormLayout,
     QGroupBox,
     QHBoxLayout,
@@ -25,7 +26,7 @@ from PySide6.QtWidgets import (
 
 from tailglide.gui import runs
 
-MODES = ("Single flight", "Deployment sweep", "Monte Carlo")
+MODES = ("Single flight", "Deployment sweep", "Monte Carlo", "Parameter sweep", "Shape optimisation")
 MONTECARLO_AVAILABLE = importlib.util.find_spec("tailglide.studies.montecarlo") is not None
 
 
@@ -47,6 +48,8 @@ class RunPanel(QGroupBox):
         self.options.addWidget(self._note("One deterministic flight, as  tailglide simulate  flies it."))
         self.options.addWidget(self._sweep_options())
         self.options.addWidget(self._montecarlo_options())
+        self.options.addWidget(self._parameter_options())
+        self.options.addWidget(self._optimize_options())
         layout.addWidget(self.options)
         self.mode.currentIndexChanged.connect(self.options.setCurrentIndex)
         if not MONTECARLO_AVAILABLE:
@@ -101,7 +104,24 @@ class RunPanel(QGroupBox):
         form.addRow("study", self.study)
         form.addRow("postures [deg]", self.postures)
         form.addRow("speeds [m/s]", self.speeds)
+        self.sweep_note = self._note("")
+        form.addRow(self.sweep_note)
+        self.set_form_release(None)
         return page
+
+    def set_form_release(self, scenario) -> None:
+        """Say which release each study flies, against the form's (the posture study flies at the
+        paper's 60 m/s whatever the form says)."""
+        from tailglide.studies.sweep import paper_studies
+
+        studies = paper_studies()
+        speed = studies["posture"].cases[0][0]
+        postures = [studies[n].cases[0][1] for n in ("speed4", "speed8")]
+        form = (f", not the form's {scenario.deployment.speed_m_s:g} m/s"
+                if scenario is not None and scenario.deployment.speed_m_s != speed else "")
+        self.sweep_note.setText(f"The posture study flies at {speed:g} m/s (paper Fig. 6){form}; the speed studies at "
+                                f"posture {postures[0]:g} and {postures[1]:g} deg (Figs. 7, 8). The rest is the "
+                                "form's scenario.")
 
     def _montecarlo_options(self) -> QWidget:
         page = QWidget()
@@ -118,6 +138,70 @@ class RunPanel(QGroupBox):
                                "the numbers do not depend on the chunking."))
         return page
 
+    def _parameter_options(self) -> QWidget:
+        from tailglide.gui.fields import field_specs
+        from tailglide.gui.forms import PAGES
+
+        page = QWidget()
+        form = QFormLayout(page)
+        form.setContentsMargins(0, 0, 0, 0)
+        self.parameter = QComboBox()
+        self.parameter.setToolTip("The scenario field to sweep (every other field as in the form)")
+
+        def add(model, path):
+            for spec in field_specs(model):
+                if spec.kind == "model":
+                    add(spec.model, f"{path}.{spec.name}")
+                elif spec.kind == "float":
+                    self.parameter.addItem(f"{path}.{spec.name} ({spec.label})", f"{path}.{spec.name}")
+
+        for _title, sections in PAGES:
+            for key, _group, model in sections:
+                if key in ("shape", "mass", "deployment", "mission", "aero"):
+                    add(model, key)
+        self.parameter.setCurrentIndex(max(self.parameter.findData("shape.l1_c"), 0))
+        self.start, self.stop = QDoubleSpinBox(), QDoubleSpinBox()
+        for spin, value in ((self.start, 0.3), (self.stop, 1.2)):
+            spin.setRange(-1e6, 1e6)
+            spin.setDecimals(4)
+            spin.setValue(value)
+        self.count = QSpinBox()
+        self.count.setRange(2, 200)
+        self.count.setValue(10)
+        form.addRow("field", self.parameter)
+        form.addRow("from", self.start)
+        form.addRow("to", self.stop)
+        form.addRow("values", self.count)
+        form.addRow(self._note("Range and height at T_b against the field (Table and Trajectory tabs); a value "
+                               "the scenario refuses is listed with its message."))
+        return page
+
+    def _optimize_options(self) -> QWidget:
+        from PySide6.QtWidgets import QCheckBox
+
+        page = QWidget()
+        form = QFormLayout(page)
+        form.setContentsMargins(0, 0, 0, 0)
+        self.optimize_out = QLineEdit()
+        self.optimize_out.setPlaceholderText("default: NAME-optimization beside the scenario")
+        self.optimize_out.setToolTip("Folder of the optimisation's files (tailglide optimize --out)")
+        self.optimize_resume = QCheckBox("continue the optimisation in that folder (--resume)")
+        form.addRow("files in", self.optimize_out)
+        form.addRow(self.optimize_resume)
+        form.addRow(self._note("The [optimize] section (Optimise page) in this process, as  tailglide optimize "
+                               "--scheduler inprocess  runs it; then the shapes before and after are flown "
+                               "(Studies tab)."))
+        return page
+
+    def optimize_dir(self, scenario):
+        """The optimisation's folder: the one typed, else NAME-optimization beside the scenario."""
+        from pathlib import Path
+
+        text = self.optimize_out.text().strip()
+        base = Path(scenario.base_dir)
+        return (base / text if not Path(text).is_absolute() else Path(text)) if text else \
+            base / f"{scenario.name.replace(' ', '_')}-optimization"
+
     def job(self, scenario):
         """``job(progress, cancelled)`` for the chosen mode (a bad list raises ScenarioError)."""
         mode = self.mode.currentIndex()
@@ -130,7 +214,21 @@ class RunPanel(QGroupBox):
                       if self.speeds.text().strip() else None)
             return functools.partial(runs.sweep, scenario, study=self.study.currentText(), postures_deg=postures,
                                      speeds_m_s=speeds)
-        return functools.partial(runs.monte_carlo, scenario, n_samples=self.samples.value())
+        if mode == 2:
+            return functools.partial(runs.monte_carlo, scenario, n_samples=self.samples.value())
+        if mode == 3:
+            import numpy as np
+
+            values = np.linspace(self.start.value(), self.stop.value(), self.count.value())
+            return functools.partial(runs.parameter_sweep, scenario, key=self.parameter.currentData(), values=values)
+        out = self.optimize_dir(scenario)
+        started = (out / "optimization.json").exists() or any(out.glob("evaluations_*.nc"))
+        if started and not self.optimize_resume.isChecked():
+            from tailglide.errors import ScenarioError
+
+            raise ScenarioError(f"{out} already holds an optimisation; tick \"continue the optimisation in that "
+                                "folder\" to resume it, or choose another folder")
+        return functools.partial(runs.optimize, scenario, out_dir=out, resume=self.optimize_resume.isChecked())
 
     def set_running(self, running: bool) -> None:
         self.run_button.setEnabled(not running)
@@ -141,6 +239,7 @@ class RunPanel(QGroupBox):
             self.progress.setRange(0, 0)  # busy until the first report
 
     def report(self, done: int, total: int, text: str) -> None:
-        self.progress.setRange(0, max(total, 1))
+        """``total`` 0: not known (a busy bar)."""
+        self.progress.setRange(0, total if total > 0 else 0)
         self.progress.setValue(done)
         self.status.setText(text)

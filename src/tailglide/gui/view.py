@@ -7,8 +7,11 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QSplitter, QTabWidget
 
 from tailglide.gui.canvas import PlotCanvas
-from tailglide.gui.results import ResultTable, VerdictPanel, statistics_rows
+from tailglide.gui.compare import ComparePanel
+from tailglide.gui.figures import campaign_figure, optimization_rows, overlay_figure
+from tailglide.gui.results import ResultTable, VerdictPanel, in_words, statistics_rows
 from tailglide.gui.runs import RunResult
+from tailglide.gui.trajviews import ViewsPanel
 
 #: Trajectories of a campaign drawn in the six panels (the first ones; all are in the file).
 MC_TRAJECTORIES = 25
@@ -25,8 +28,14 @@ class ResultsView(QSplitter):
         self.dispersion = PlotCanvas("Run a Monte Carlo campaign to see the dispersion")
         self.footprint = PlotCanvas("Run a Monte Carlo campaign to see the footprint")
         self.table = ResultTable()
-        for widget, title in ((self.trajectory, "Trajectory"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
-                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"), (self.table, "Table")):
+        self.study = PlotCanvas("Run a parameter sweep or the shape optimisation to see it here")
+        self.histograms = PlotCanvas("Run a Monte Carlo campaign to see its histograms and P(success)")
+        self.views = ViewsPanel()
+        self.compare = ComparePanel()
+        for widget, title in ((self.trajectory, "Trajectory"), (self.views, "Views"), (self.compare, "Compare"),
+                              (self.study, "Studies"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
+                              (self.dispersion, "Dispersion"), (self.footprint, "Footprint"),
+                              (self.histograms, "Histograms"), (self.table, "Table")):
             self.tabs.addTab(widget, title)
         self.verdict = VerdictPanel()
         self.addWidget(self.tabs)
@@ -34,15 +43,29 @@ class ResultsView(QSplitter):
         self.setStretchFactor(0, 1)
         self.setCollapsible(1, False)
         self.verdict.case.currentIndexChanged.connect(self._show_case)
-        self.table.selected.connect(self._show_study)
+        self.verdict.study.currentTextChanged.connect(self._show_study)
 
     def show_result(self, result: RunResult) -> None:
         self.result = result
         if result.kind == "flight":
             self._show_flight(result)
         elif result.kind == "sweep":
-            self.table.set_choices(result.studies)
-            self._show_study(next(iter(result.studies)))
+            from tailglide.studies import sweep as sw
+
+            rows = [r for name, ds in result.studies.items() for r in in_words(sw.summary_rows(ds), name)]
+            self.table.set_choices([])
+            self.table.set_rows(f"sweep: {len(result.studies)} studies, {len(rows)} flights", rows)
+            study = self.verdict.study
+            study.blockSignals(True)
+            study.clear()
+            study.addItems(list(result.studies))
+            study.blockSignals(False)
+            study.setVisible(True)
+            self._show_study(study.currentText())
+        elif result.kind == "parameter":
+            self._show_parameter(result)
+        elif result.kind == "optimize":
+            self._show_optimization(result)
         else:
             self._show_campaign(result)
 
@@ -51,26 +74,26 @@ class ResultsView(QSplitter):
 
         sc, ds = result.scenario, result.flight
         dep = sc.deployment
-        self.trajectory.plot(trajectory_figure, [ds], [f"V1 = {dep.speed_m_s:g} m/s, posture {dep.posture_deg:g} deg"],
-                             title=sc.name)
+        label = f"V1 = {dep.speed_m_s:g} m/s, posture {dep.posture_deg:g} deg"
+        self.trajectory.plot(trajectory_figure, [ds], [label], title=sc.name)
+        self.views.set_flights([ds], [label], sc)
         self.verdict.case.setVisible(False)
+        self.verdict.study.setVisible(False)
         self.verdict.show_flight(ds.attrs, dep.altitude_m, f"single flight: {sc.name} ({ds.attrs['aero_source']})")
         self.tabs.setCurrentWidget(self.trajectory)
 
     def _show_study(self, name: str) -> None:
-        from tailglide.plots import trajectory_figure
-        from tailglide.studies import sweep as sw
-
+        """One study of the sweep in the figures and the verdict (the table lists them all)."""
         if self.result is None or self.result.kind != "sweep" or name not in self.result.studies:
             return
         ds = self.result.studies[name]
         flights = [ds.isel(case=i) for i in range(ds.sizes["case"])]
-        self.trajectory.plot(trajectory_figure, flights, [str(s) for s in ds["label"].values],
-                             title=ds.attrs["study_title"])
-        self.table.set_rows(f"{name}: {ds.attrs['study_title']}", sw.summary_rows(ds))
+        labels = [str(s) for s in ds["label"].values]
+        self.trajectory.plot(overlay_figure, flights, labels, title=f"{name}: {ds.attrs['study_title']}")
+        self.views.set_flights(flights, labels, self.result.scenario)
         self.verdict.case.blockSignals(True)
         self.verdict.case.clear()
-        self.verdict.case.addItems([f"{name}: {label}" for label in ds["label"].values])
+        self.verdict.case.addItems([str(label) for label in ds["label"].values])
         self.verdict.case.blockSignals(False)
         self.verdict.case.setVisible(True)
         self._show_case(0)
@@ -79,18 +102,69 @@ class ResultsView(QSplitter):
     def _show_case(self, index: int) -> None:
         if self.result is None or self.result.kind != "sweep" or index < 0:
             return
-        name = self.table.choice.currentText() or next(iter(self.result.studies))
+        name = self.verdict.study.currentText() or next(iter(self.result.studies))
         ds = self.result.studies[name]
         case = ds.isel(case=index)
-        values = {**ds.attrs, **{k: case[k].item() for k in case.data_vars if case[k].ndim == 0}}
+        values = {**ds.attrs, **{k: case[k].item() for k in (*case.data_vars, *case.coords) if case[k].ndim == 0}}
         self.verdict.show_flight(values, self.result.scenario.deployment.altitude_m,
-                                 f"sweep case {self.verdict.case.currentText()}")
+                                 f"sweep {name}, case {self.verdict.case.currentText()}: "
+                                 f"V1 = {values['speed_m_s']:g} m/s, posture {values['posture_deg']:g} deg")
+
+    def _show_parameter(self, result: RunResult) -> None:
+        from tailglide.plots.views import parameter_figure
+
+        p = result.parameter
+        key, values, flights = p["key"], p["values"], p["flights"]
+        nan = float("nan")
+        attr = lambda ds, name: ds.attrs[name] if ds is not None else nan  # noqa: E731
+        ranges = [attr(ds, "range_at_crossing_m") for ds in flights]
+        heights = [attr(ds, "height_at_crossing_m") for ds in flights]
+        success = [bool(ds is not None and ds.attrs["mission_success"]) for ds in flights]
+        self.study.plot(parameter_figure, key, values, ranges, heights, success,
+                        title=f"{result.scenario.name}: {key} swept")
+        rows = [{key: f"{v:g}", "range at T_b [m]": f"{r:.1f}" if ds is not None else "",
+                 "altitude at T_b [m]": f"{h:.1f}" if ds is not None else "",
+                 "constraints met": ("yes" if ok else "NO") if ds is not None else "refused", "note": err}
+                for v, r, h, ok, ds, err in zip(values, ranges, heights, success, flights, p["errors"])]
+        self.table.set_choices([])
+        self.table.set_rows(f"parameter sweep of {key}: {len(values)} values", rows)
+        flown = [(f"{key} = {v:g}", ds) for v, ds in zip(values, flights) if ds is not None]
+        if flown:
+            labels, datasets = zip(*flown)
+            self.trajectory.plot(overlay_figure, list(datasets), list(labels), title=f"{key} swept")
+            self.views.set_flights(datasets, labels, result.scenario)
+        best = max(((r, v) for r, v, ok in zip(ranges, values, success) if ok), default=None)
+        self.verdict.clear(f"parameter sweep of {key}: " + (f"longest range with the constraints met {best[0]:.1f} m "
+                                                             f"at {key} = {best[1]:g}" if best else
+                                                             "no value meets the constraints"))
+        self.tabs.setCurrentWidget(self.study)
+
+    def _show_optimization(self, result: RunResult) -> None:
+        from tailglide.plots.optimize_page import optimisation_figure
+
+        o = result.optimization
+        self.study.plot(optimisation_figure, o["map"], o["before"], o["after"], o["tail_before"], o["tail_after"])
+        flights = [(label, ds) for label, ds in (("before", o["before"]), ("after", o["after"])) if ds is not None]
+        self.trajectory.plot(overlay_figure, [ds for _, ds in flights], [label for label, _ in flights],
+                             title=f"{result.scenario.name}: before and after optimisation")
+        self.views.set_flights([ds for _, ds in flights], [label for label, _ in flights], result.scenario)
+        self.table.set_choices([])
+        self.table.set_rows("optimisation: before and after", optimization_rows(o))
+        shown = o["after"] if o["after"] is not None else o["before"]
+        which = "after optimisation" if o["after"] is not None else "no feasible optimum; before"
+        self.verdict.case.setVisible(False)
+        self.verdict.study.setVisible(False)
+        self.verdict.show_flight(shown.attrs, result.scenario.deployment.altitude_m,
+                                 f"shape optimisation: {result.scenario.name}, {which}")
+        self.tabs.setCurrentWidget(self.study)
 
     def _show_campaign(self, result: RunResult) -> None:
         from tailglide import plots
 
         ds, stats = result.campaign, result.statistics
         n = min(MC_TRAJECTORIES, ds.sizes["sample"])
+        self.views.set_flights([ds.isel(sample=i) for i in range(n)], [None] * n, result.scenario)
+        self.histograms.plot(campaign_figure, ds, stats, result.scenario.name)
         self.trajectory.plot(plots.trajectory_figure, [ds.isel(sample=i) for i in range(n)],
                              title=f"{result.scenario.name}: first {n} of {ds.sizes['sample']:,} Monte Carlo flights")
         for canvas, name in ((self.dispersion, "dispersion_figure"), (self.footprint, "footprint_figure")):

@@ -8,44 +8,41 @@ from pathlib import Path
 
 from PySide6.QtCore import QEvent, Qt
 from PySide6.QtGui import QAction, QKeySequence
-from PySide6.QtWidgets import QApplication, QFileDialog, QMainWindow, QMessageBox, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QApplication, QMainWindow, QMessageBox, QSplitter, QVBoxLayout, QWidget
 
-from tailglide.config import Scenario, load_scenario
+from tailglide.config import Scenario
 from tailglide.errors import TailglideError
-from tailglide.gui.canvas import PlotCanvas
+from tailglide.gui.exporting import ExportMixin
+from tailglide.gui.filing import FilesMixin
 from tailglide.gui.forms import ScenarioForm
 from tailglide.gui.preview import AeroPreviewer
+from tailglide.gui.reporting import ReportMixin
 from tailglide.gui.runpanel import RunPanel
 from tailglide.gui.runs import RunResult
 from tailglide.gui.view import ResultsView
 from tailglide.gui.worker import RunThread
 
-SCENARIO_FILTER = "Scenario (*.toml);;All files (*)"
-RESULT_FILTERS = "NetCDF (*.nc);;CSV (*.csv)"
-FIGURE_FILTERS = "PNG (*.png);;PDF (*.pdf)"
 #: Window shortcuts that win over a text field's own binding of the same keys (Ctrl+E moves a
 #: QLineEdit's cursor to the end on Linux, so the export never fired while a field had focus).
-WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E")
+WINDOW_SHORTCUTS = ("Ctrl+E", "Ctrl+Shift+E", "Ctrl+Z", "Ctrl+Shift+Z")
+#: What each kind of result is called in the status.
+KIND_WORDS = {"flight": "flight", "sweep": "sweep", "montecarlo": "Monte Carlo", "parameter": "parameter sweep",
+              "optimize": "shape optimisation"}
+#: Least width of the form's column [px]: the labels and spin boxes fit (it was squeezed to 200 px).
+FORM_MIN_WIDTH = 400
 
 
-def with_filter_suffix(path: str, chosen_filter: str) -> str:
-    """``path`` with the suffix of the file-type filter chosen in the dialog when it has none
-    (a name typed without an extension under "CSV (*.csv)" is written as CSV, not NetCDF)."""
-    if not path or Path(path).suffix:
-        return path
-    match = re.search(r"\(\*(\.[A-Za-z0-9]+)", chosen_filter or "")
-    return path + match.group(1) if match else path
-#: Fields the aerodynamic preview may mark: the files, and the shape keys a surrogate's message names.
-PREVIEW_KEYS = ("aero.table", "aero.surrogate", "shape.l1_c", "shape.l2_c", "shape.airfoil")
-
-
-class MainWindow(QMainWindow):
+class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.path: Path | None = None
         self.result: RunResult | None = None
         self.aero_preview = None  # the AeroPreview shown (None after a failed one)
         self.thread: RunThread | None = None
+        self.export_thread: RunThread | None = None
+        self.exported: list[Path] = []  # what the last export wrote
+        self.problem = ""  # why a run of the form's scenario would fail (the background check), "" if none
+        self._shape_drawn = None  # the [shape] data drawn last
         self.message_box: QMessageBox | None = None
         self.form = ScenarioForm()
         self.run_panel = RunPanel()
@@ -63,6 +60,7 @@ class MainWindow(QMainWindow):
         self.run_panel.cancel_requested.connect(self.cancel)
         self._validated(self.form.scenario)
         self._update_title()
+        self.restore_layout()
         self._window_keys = [QKeySequence(s) for s in WINDOW_SHORTCUTS]
         QApplication.instance().installEventFilter(self)
 
@@ -83,11 +81,15 @@ class MainWindow(QMainWindow):
         box.setContentsMargins(6, 6, 0, 6)
         box.addWidget(self.form, 1)
         box.addWidget(self.run_panel)
+        left.setMinimumWidth(FORM_MIN_WIDTH)
         split = QSplitter(Qt.Orientation.Horizontal)
         split.addWidget(left)
         split.addWidget(self.view)
-        split.setStretchFactor(1, 1)
-        split.setSizes([430, 1010])
+        split.setCollapsible(0, False)
+        split.setStretchFactor(0, 1)  # a growing window widens the form too (it stayed squeezed)
+        split.setStretchFactor(1, 3)
+        split.setSizes([460, 980])
+        self.splitter = split
         self.setCentralWidget(split)
         self.resize(1440, 900)
         self.statusBar().showMessage("ready")
@@ -103,15 +105,26 @@ class MainWindow(QMainWindow):
             return act
 
         files = self.menuBar().addMenu("&File")
+        action(files, "&New scenario", self.new_scenario, QKeySequence.StandardKey.New, "The defaults (paper baseline)")
         action(files, "&Open scenario…", self.open_scenario, QKeySequence.StandardKey.Open, "Read a scenario TOML file")
+        self.recent_menu = files.addMenu("Open &recent")
+        self._fill_recent_menu()
         action(files, "&Save scenario", self.save_scenario, QKeySequence.StandardKey.Save)
         action(files, "Save scenario &as…", lambda: self.save_scenario(ask=True), QKeySequence.StandardKey.SaveAs)
         files.addSeparator()
         action(files, "Export &results…", self.export_results, "Ctrl+E",
                "NetCDF or CSV (as the command line writes them)")
-        action(files, "Export &figure…", self.export_figure, "Ctrl+Shift+E", "The figure shown, as PNG or PDF")
+        action(files, "Export &figure…", self.export_figure, "Ctrl+Shift+E",
+               "The figure shown, as PNG or PDF, stamped with the scenario")
+        action(files, "&Report (PDF)…", self.export_report, "Ctrl+P", "One page: scenario, verdict, trajectory")
         files.addSeparator()
         action(files, "&Quit", self.close, QKeySequence.StandardKey.Quit)
+        edit = self.menuBar().addMenu("&Edit")
+        action(edit, "&Undo", self.form.undo, "Ctrl+Z", "Undo the last change of the form")
+        action(edit, "&Redo", self.form.redo, "Ctrl+Shift+Z", "Redo a change undone")
+        edit.addSeparator()
+        action(edit, "&Copy verdict and table", self.copy_results, "Ctrl+Shift+C",
+               "The verdict and the table shown, tab-separated, to the clipboard")
         run = self.menuBar().addMenu("&Run")
         action(run, "&Run", self.run, "F5")
         action(run, "&Cancel", self.cancel, "Esc")
@@ -128,104 +141,86 @@ class MainWindow(QMainWindow):
         return box
 
     def _valid_scenario(self) -> Scenario | None:
-        scenario = self.form.validate()
+        scenario = self.form.validate() if self.form.pending() else self.form.scenario
         if scenario is None:
             self._message(QMessageBox.Icon.Warning, "Scenario not valid",
                           "Fix the marked fields first:\n\n" + "\n".join(self.form.errors))
         return scenario
 
+    def checking(self) -> bool:
+        """The form's validation or the background check of the scenario is still to come."""
+        return self.form.pending() or self.previewer.busy()
+
     def _update_title(self) -> None:
         name = self.path.name if self.path else "unsaved scenario"
         self.setWindowTitle(f"tailglide — {name}" + (" *" if self.form.is_modified() else ""))
 
-    def may_discard_edits(self, doing: str) -> bool:
-        """True if there are no unsaved edits, or the user saves or discards them (asked, with
-        Save / Discard / Cancel) before ``doing`` ("opening another scenario", "quitting")."""
-        if not self.form.is_modified():
-            return True
-        buttons = QMessageBox.StandardButton
-        answer = QMessageBox.question(self, "Unsaved changes",
-                                      f"The scenario has changes that are not saved. Save them before {doing}?",
-                                      buttons.Save | buttons.Discard | buttons.Cancel, buttons.Save)
-        if answer == buttons.Save:
-            return self.save_scenario()
-        return answer == buttons.Discard
-
-    # -- scenario files --------------------------------------------------------------------------
-    def open_scenario(self, path: str | Path | None = None) -> bool:
-        if not self.may_discard_edits("opening another scenario"):
-            return False
-        if path is None:
-            path, _ = QFileDialog.getOpenFileName(self, "Open scenario", str(self.path.parent if self.path else "."),
-                                                  SCENARIO_FILTER)
-            if not path:
-                return False
-        try:
-            scenario = load_scenario(path)
-        except TailglideError as exc:
-            self._message(QMessageBox.Icon.Critical, "Cannot open scenario", str(exc))
-            return False
-        self.path = Path(path)
-        self.form.set_scenario(scenario, source=str(path))
-        self._update_title()
-        self.statusBar().showMessage(f"opened {path}")
-        return True
-
-    def save_scenario(self, path: str | Path | None = None, *, ask: bool = False) -> bool:
-        from tailglide.config.dump import save_scenario
-
-        scenario = self._valid_scenario()
-        if scenario is None:
-            return False
-        if path is None and (ask or self.path is None):
-            path, _ = QFileDialog.getSaveFileName(self, "Save scenario", str(self.path or f"{scenario.name}.toml"),
-                                                  SCENARIO_FILTER)
-            if not path:
-                return False
-        path = Path(path) if path is not None else self.path
-        try:
-            save_scenario(scenario, path)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Cannot save scenario", f"{path}: {exc}")
-            return False
-        self.path = path
-        self.form.set_scenario(load_scenario(path), source=str(path))  # relative table path now from the new file
-        self._update_title()
-        self.statusBar().showMessage(f"saved {path}")
-        return True
-
-    # -- previews --------------------------------------------------------------------------------
+    # -- previews and checks ----------------------------------------------------------------------
     def _validated(self, scenario: Scenario | None) -> None:
         self._update_title()  # the modified mark follows every edit
-        self.run_panel.run_button.setEnabled(scenario is not None and not self.running())
+        self._draw_shape()
+        self.run_panel.set_form_release(scenario)
         if scenario is None:
+            self.form.set_checking(False)
+        else:
+            self.previewer.request(scenario)
+            self.form.set_checking(self.previewer.busy())
+        self._update_run_button()
+
+    def _update_run_button(self) -> None:
+        self.run_panel.run_button.setEnabled(self.form.scenario is not None and not self.problem
+                                             and not self.running() and not self.run_panel.cancel_button.isEnabled())
+
+    def _draw_shape(self) -> None:
+        """The shape being edited, valid or not (an overlap is drawn and marked); drawn only when
+        [shape] changed, and when the Shape tab is shown."""
+        from tailglide.geometry.tail import DuctedTail
+        from tailglide.plots.shape_check import shape_check_figure
+
+        data = self.form.sections["shape"].data()
+        if data == self._shape_drawn:
             return
-        self.shape.plot(_shape_figure, scenario)
-        self.previewer.request(scenario)
+        self._shape_drawn = data
+        try:
+            tail = DuctedTail(data["airfoil"], data["chord_m"], data["span_m"], data["l1_c"] * data["chord_m"],
+                              data["l2_c"] * data["chord_m"])
+            tail.section  # noqa: B018 (a bad NACA code raises here)
+        except (ValueError, TypeError) as exc:
+            self.shape.show_message(f"cannot draw this shape: {exc}", colour="#c0392b")
+            return
+        self.shape.plot(shape_check_figure, tail)
 
     def _show_aero(self, preview) -> None:
         from tailglide.plots import coefficient_figure
 
         self.aero_preview = preview
         self.aero.plot(coefficient_figure, preview.table, [preview.label], reynolds=preview.reynolds)
-        self._mark_preview(preview.key, preview.warning)
-        self.form.aero_status.setStyleSheet("color: #b9770e;" if preview.warning else "color: #555;")
-        self.form.aero_status.setText(preview.summary + (f"\n{preview.warning}" if preview.warning else ""))
+        self._set_problem(preview.problem, preview.problem_keys)
+        self.form.set_automatic(preview.auto)
+        bad = "color: #c0392b;" if preview.problem else "color: #b9770e;" if preview.warning else "color: #555;"
+        self.form.aero_status.setStyleSheet(bad)
+        self.form.aero_status.setText("\n".join(t for t in (preview.summary, preview.warning, preview.problem) if t))
 
     def _aero_failed(self, message: str, key: str) -> None:
         self.aero_preview = None
         self.aero.show_message(message, colour="#c0392b")
-        self._mark_preview(key, message)
+        keys = [key] if key else []
+        if key == "aero.surrogate" and (named := re.match(r"(l1_c|l2_c|airfoil) = ", message)):
+            keys.append(f"shape.{named[1]}")  # a surrogate's "l1_c = 1.5 is outside the design bounds ..."
+        self._set_problem(message, keys)
+        self.form.set_automatic({})
         self.form.aero_status.setStyleSheet("color: #c0392b;")
         self.form.aero_status.setText(message)
 
-    def _mark_preview(self, key: str, message: str) -> None:
-        """Show the preview's message at the file's field, and at the shape's field it names (a
-        surrogate's "l1_c = 1.5 is outside the surrogate's design bounds ..."); clear the others."""
-        marks = {key: message} if key and message else {}
-        if marks and key == "aero.surrogate" and (named := re.match(r"(l1_c|l2_c|airfoil) = ", message)):
-            marks[f"shape.{named[1]}"] = message
-        self.form.set_external_errors(marks, PREVIEW_KEYS)
+    def _set_problem(self, message: str, keys) -> None:
+        """Show why a run would fail at the fields it concerns and in the status; Run follows."""
+        from tailglide.gui.checks import keys_named
+
+        self.problem = message
+        keys = list(dict.fromkeys([*keys, *keys_named(message, self.form.editors())])) if message else []
+        self.form.checking = self.previewer.waiting()
+        self.form.set_external_errors({k: message for k in keys} if keys else ({"": message} if message else {}))
+        self._update_run_button()
 
     # -- running ---------------------------------------------------------------------------------
     def running(self) -> bool:
@@ -237,6 +232,9 @@ class MainWindow(QMainWindow):
             return False
         scenario = self._valid_scenario()
         if scenario is None:
+            return False
+        if self.problem and not self.checking():
+            self._message(QMessageBox.Icon.Warning, "Cannot run", self.problem)
             return False
         try:
             job = self.run_panel.job(scenario)
@@ -265,19 +263,23 @@ class MainWindow(QMainWindow):
 
     def _done(self, text: str, *, stopped: bool = False) -> None:
         self.run_panel.set_running(False)
-        self.run_panel.run_button.setEnabled(self.form.scenario is not None)
+        self._update_run_button()
         self.run_panel.status.setText(text)
         self.statusBar().showMessage(text)
-        if stopped:
+        if stopped or self.run_panel.progress.maximum() == 0:  # a busy bar stops
             self.run_panel.progress.setRange(0, 1)
-            self.run_panel.progress.setValue(0)
+            self.run_panel.progress.setValue(0 if stopped else 1)
 
     def _thread_finished(self) -> None:
         if self.run_panel.cancel_button.isEnabled():  # ended without reporting (cannot happen for an Exception)
             self._done("run ended", stopped=True)
+        self._update_run_button()  # the result may have arrived while the thread was still running
 
     def _failed(self, message: str, details: str) -> None:
+        from tailglide.gui.checks import in_user_words
+
         self._done("run failed", stopped=True)
+        message = in_user_words(message)[0]
         self._message(QMessageBox.Icon.Critical, "Run failed", message, details)
 
     def _cancelled(self, message: str) -> None:
@@ -285,54 +287,10 @@ class MainWindow(QMainWindow):
 
     def _succeeded(self, result: RunResult) -> None:
         self.result = result
-        self._done(f"{result.kind} done in {result.elapsed_s:.2f} s")
+        self._done(f"{KIND_WORDS.get(result.kind, result.kind)} done in {result.elapsed_s:.2f} s")
         self.view.show_result(result)
-
-    # -- exports ---------------------------------------------------------------------------------
-    def export_results(self, path: str | Path | None = None) -> list[Path]:
-        from tailglide.gui.export import export_results
-
-        if self.result is None:
-            self._message(QMessageBox.Icon.Information, "Nothing to export",
-                          "Run a flight, a sweep or a campaign first.")
-            return []
-        if path is None:
-            if self.result.kind == "sweep":
-                path = QFileDialog.getExistingDirectory(self, "Export sweep (one folder per study)", ".")
-            else:
-                path, chosen = QFileDialog.getSaveFileName(self, "Export results",
-                                                           "trajectory.nc" if self.result.kind == "flight"
-                                                           else "montecarlo.nc", RESULT_FILTERS)
-                path = with_filter_suffix(path, chosen)
-            if not path:
-                return []
-        try:
-            written = export_results(self.result, path)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Export failed", str(exc))
-            return []
-        self.statusBar().showMessage("wrote " + ", ".join(map(str, written)))
-        return written
-
-    def export_figure(self, path: str | Path | None = None) -> Path | None:
-        from tailglide.io import save_figure
-
-        canvas = self.plots.currentWidget()
-        if not isinstance(canvas, PlotCanvas) or not canvas.has_plot:
-            self._message(QMessageBox.Icon.Information, "No figure", "The tab shown has no figure to export.")
-            return None
-        if path is None:
-            path, chosen = QFileDialog.getSaveFileName(self, "Export figure", "figure.png", FIGURE_FILTERS)
-            path = with_filter_suffix(path, chosen)
-            if not path:
-                return None
-        try:
-            out = save_figure(canvas.figure, path, dpi=150)
-        except (OSError, ValueError) as exc:
-            self._message(QMessageBox.Icon.Critical, "Export failed", str(exc))
-            return None
-        self.statusBar().showMessage(f"wrote {out}")
-        return out
+        if result.kind == "flight":
+            self.view.compare.add(result)  # kept to compare with the next runs
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt override)
         if not self.may_discard_edits("quitting"):
@@ -341,12 +299,9 @@ class MainWindow(QMainWindow):
         if self.running():
             self.thread.request_cancel()
             self.thread.wait()
+        if self.exporting():
+            self.export_thread.wait()  # a file half-written is never left: let it finish
         self.previewer.wait()
+        self.save_layout()
         QApplication.instance().removeEventFilter(self)
         super().closeEvent(event)
-
-
-def _shape_figure(scenario: Scenario, fig=None):
-    from tailglide.plots import shape_figure
-
-    return shape_figure(scenario.shape.tail(), fig=fig)
