@@ -128,3 +128,18 @@ def test_surrogate_path_saved_relative_and_reopened(qtbot, gui, surrogate_file, 
     assert gui.open_scenario(path)
     assert gui.form.scenario == loaded and gui.form.editor("aero.surrogate").value() == "models/tail.nc"
     assert gui.form.editor("aero.surrogate").isEnabled()
+
+
+def test_transition_is_previewed_and_only_enabled_for_the_builtin_model(qtbot, gui, surrogate_file):
+    """[aero] transition = "turbulent": the plotted table is the turbulent one the flight uses
+    (tailglide.aero.builtin_aero(..., transition="turbulent")); the choice is off for other sources."""
+    from tailglide.aero.builtin import builtin_aero
+
+    gui.form.editor("aero.transition").set_value("turbulent")
+    qtbot.waitUntil(lambda: not gui.checking(), timeout=TIMEOUT_MS)
+    assert gui.form.editor("aero.transition").isEnabled()
+    expected = builtin_aero(gui.form.scenario.shape.tail(), span_model="3d", transition="turbulent").table
+    np.testing.assert_array_equal(gui.aero_preview.table.cl, expected.cl)
+    assert "turbulent transition" in gui.form.aero_status.text()
+    _use_surrogate(qtbot, gui, surrogate_file)
+    assert not gui.form.editor("aero.transition").isEnabled()
