@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -100,112 +101,129 @@ def _diverged(y, f, e_max, iy_per_m):
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def _integrate(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status, alpha_max):
-    n_samples = y0.shape[0]
+    """The reference kernel: one sample at a time, samples spread over the threads."""
+    for i in prange(y0.shape[0]):
+        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
+                    alpha_max)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _integrate_serial(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
+                      alpha_max):
+    """:func:`_integrate` on the calling thread."""
+    for i in range(y0.shape[0]):
+        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
+                    alpha_max)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
+                alpha_max):
+    """Sample ``i`` of the reference kernel into the output arrays."""
     iy_per_m = P[P_INV_MASS] / P[P_INV_IY]
     n_out = t_out.size
     sq_dt = math.sqrt(dt)
     half = 0.5 * dt
-    for i in prange(n_samples):
-        k_cl, k_cd, k_cm, n_rho = factors[i, 0], factors[i, 1], factors[i, 2], factors[i, 3]
-        noisy = noise[0] > 0.0 or noise[1] > 0.0
-        key = keys[i]
-        y = np.empty(6)
-        f = np.empty(6)
-        y1 = np.empty(6)
-        f1 = np.empty(6)
-        yt = np.empty(6)
-        k2 = np.empty(6)
-        k3 = np.empty(6)
-        k4 = np.empty(6)
+    k_cl, k_cd, k_cm, n_rho = factors[i, 0], factors[i, 1], factors[i, 2], factors[i, 3]
+    noisy = noise[0] > 0.0 or noise[1] > 0.0
+    key = keys[i]
+    y = np.empty(6)
+    f = np.empty(6)
+    y1 = np.empty(6)
+    f1 = np.empty(6)
+    yt = np.empty(6)
+    k2 = np.empty(6)
+    k3 = np.empty(6)
+    k4 = np.empty(6)
+    for j in range(6):
+        y[j] = y0[i, j]
+    st0, ct0 = math.sin(y[3]), math.cos(y[3])
+    f[0], f[1], f[2], f[3], f[4], f[5] = derivatives_sc(y[0], y[1], y[2], st0, ct0, y[5], P, coef, air, k_cl, k_cd,
+                                                        k_cm, n_rho)
+    amax = abs(math.atan2(y[1], y[0]))
+    e_kin0 = 0.5 * (y[0] * y[0] + y[1] * y[1] + iy_per_m * y[2] * y[2])
+    e_max = DIVERGENCE_ENERGY_RATIO * (e_kin0 + P[P_G] * max(y[5], 0.0))
+    k = 0
+    while k < n_out and t_out[k] <= 0.0:
         for j in range(6):
-            y[j] = y0[i, j]
-        st0, ct0 = math.sin(y[3]), math.cos(y[3])
-        f[0], f[1], f[2], f[3], f[4], f[5] = derivatives_sc(y[0], y[1], y[2], st0, ct0, y[5], P, coef, air, k_cl, k_cd,
-                                                            k_cm, n_rho)
-        amax = abs(math.atan2(y[1], y[0]))
-        e_kin0 = 0.5 * (y[0] * y[0] + y[1] * y[1] + iy_per_m * y[2] * y[2])
-        e_max = DIVERGENCE_ENERGY_RATIO * (e_kin0 + P[P_G] * max(y[5], 0.0))
-        k = 0
-        while k < n_out and t_out[k] <= 0.0:
-            for j in range(6):
-                states[i, k, j] = y[j]
-            k += 1
-        t = 0.0
-        status[i] = STATUS_FLYING
-        t_stop[i] = n_steps * dt
-        if _diverged(y, f, e_max, iy_per_m):
+            states[i, k, j] = y[j]
+        k += 1
+    t = 0.0
+    status[i] = STATUS_FLYING
+    t_stop[i] = n_steps * dt
+    if _diverged(y, f, e_max, iy_per_m):
+        status[i] = STATUS_DIVERGED
+        t_stop[i] = 0.0
+    for n in range(n_steps if status[i] == STATUS_FLYING else 0):
+        for j in range(6):
+            yt[j] = y[j] + half * f[j]
+        st, ct = _rotate(st0, ct0, half * f[3])
+        k2[0], k2[1], k2[2], k2[3], k2[4], k2[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
+                                                                  k_cl, k_cd, k_cm, n_rho)
+        for j in range(6):
+            yt[j] = y[j] + half * k2[j]
+        st, ct = _rotate(st0, ct0, half * k2[3])
+        k3[0], k3[1], k3[2], k3[3], k3[4], k3[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
+                                                                  k_cl, k_cd, k_cm, n_rho)
+        for j in range(6):
+            yt[j] = y[j] + dt * k3[j]
+        st, ct = _rotate(st0, ct0, dt * k3[3])
+        k4[0], k4[1], k4[2], k4[3], k4[4], k4[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
+                                                                  k_cl, k_cd, k_cm, n_rho)
+        for j in range(6):
+            y1[j] = y[j] + dt / 6.0 * (f[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        if noisy:
+            n_u, n_w = normal_pair(key, n)
+            y1[0] += noise[0] * sq_dt * n_u
+            y1[1] += noise[1] * sq_dt * n_w
+        st1, ct1 = math.sin(y1[3]), math.cos(y1[3])
+        f1[0], f1[1], f1[2], f1[3], f1[4], f1[5] = derivatives_sc(y1[0], y1[1], y1[2], st1, ct1, y1[5], P, coef,
+                                                                  air, k_cl, k_cd, k_cm, n_rho)
+        if _diverged(y1, f1, e_max, iy_per_m):
             status[i] = STATUS_DIVERGED
-            t_stop[i] = 0.0
-        for n in range(n_steps if status[i] == STATUS_FLYING else 0):
+            t_stop[i] = t
+            break
+        t1 = (n + 1) * dt
+        s_end = 1.0
+        landed = y1[5] < 0.0 and y[5] >= 0.0
+        if landed:
+            lo, hi = 0.0, 1.0
+            for _ in range(42):
+                mid = 0.5 * (lo + hi)
+                if _hermite(y[5], f[5], y1[5], f1[5], dt, mid) >= 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            s_end = 0.5 * (lo + hi)
+        t_end = t + s_end * dt
+        while k < n_out and t_out[k] <= t_end + 1e-12 * dt:
+            s = (t_out[k] - t) / dt
             for j in range(6):
-                yt[j] = y[j] + half * f[j]
-            st, ct = _rotate(st0, ct0, half * f[3])
-            k2[0], k2[1], k2[2], k2[3], k2[4], k2[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                      k_cl, k_cd, k_cm, n_rho)
-            for j in range(6):
-                yt[j] = y[j] + half * k2[j]
-            st, ct = _rotate(st0, ct0, half * k2[3])
-            k3[0], k3[1], k3[2], k3[3], k3[4], k3[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                      k_cl, k_cd, k_cm, n_rho)
-            for j in range(6):
-                yt[j] = y[j] + dt * k3[j]
-            st, ct = _rotate(st0, ct0, dt * k3[3])
-            k4[0], k4[1], k4[2], k4[3], k4[4], k4[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                      k_cl, k_cd, k_cm, n_rho)
-            for j in range(6):
-                y1[j] = y[j] + dt / 6.0 * (f[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-            if noisy:
-                n_u, n_w = normal_pair(key, n)
-                y1[0] += noise[0] * sq_dt * n_u
-                y1[1] += noise[1] * sq_dt * n_w
-            st1, ct1 = math.sin(y1[3]), math.cos(y1[3])
-            f1[0], f1[1], f1[2], f1[3], f1[4], f1[5] = derivatives_sc(y1[0], y1[1], y1[2], st1, ct1, y1[5], P, coef,
-                                                                      air, k_cl, k_cd, k_cm, n_rho)
-            if _diverged(y1, f1, e_max, iy_per_m):
-                status[i] = STATUS_DIVERGED
-                t_stop[i] = t
-                break
-            t1 = (n + 1) * dt
-            s_end = 1.0
-            landed = y1[5] < 0.0 and y[5] >= 0.0
-            if landed:
-                lo, hi = 0.0, 1.0
-                for _ in range(42):
-                    mid = 0.5 * (lo + hi)
-                    if _hermite(y[5], f[5], y1[5], f1[5], dt, mid) >= 0.0:
-                        lo = mid
-                    else:
-                        hi = mid
-                s_end = 0.5 * (lo + hi)
-            t_end = t + s_end * dt
-            while k < n_out and t_out[k] <= t_end + 1e-12 * dt:
-                s = (t_out[k] - t) / dt
-                for j in range(6):
-                    states[i, k, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s)
-                k += 1
-            a = abs(math.atan2(y1[1], y1[0]))
-            if a > amax:
-                amax = a
-            if landed:
-                for j in range(6):
-                    final[i, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s_end)
-                final[i, 5] = 0.0
-                status[i] = STATUS_GROUND
-                t_stop[i] = t_end
-                break
-            for j in range(6):
-                y[j] = y1[j]
-                f[j] = f1[j]
-            st0, ct0 = st1, ct1
-            t = t1
-        if status[i] != STATUS_GROUND:  # flying at t_end, or the last good state of a diverged flight
-            for j in range(6):
-                final[i, j] = y[j]
-        while k < n_out:
-            for j in range(6):
-                states[i, k, j] = np.nan
+                states[i, k, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s)
             k += 1
-        alpha_max[i] = amax
+        a = abs(math.atan2(y1[1], y1[0]))
+        if a > amax:
+            amax = a
+        if landed:
+            for j in range(6):
+                final[i, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s_end)
+            final[i, 5] = 0.0
+            status[i] = STATUS_GROUND
+            t_stop[i] = t_end
+            break
+        for j in range(6):
+            y[j] = y1[j]
+            f[j] = f1[j]
+        st0, ct0 = st1, ct1
+        t = t1
+    if status[i] != STATUS_GROUND:  # flying at t_end, or the last good state of a diverged flight
+        for j in range(6):
+            final[i, j] = y[j]
+    while k < n_out:
+        for j in range(6):
+            states[i, k, j] = np.nan
+        k += 1
+    alpha_max[i] = amax
 
 
 @dataclass(frozen=True)
@@ -297,7 +315,10 @@ def integrate_batch(
     t_stop = np.empty(n)
     status = np.empty(n, dtype=np.int8)
     alpha_max = np.empty(n)
-    _integrate(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max)
+    # a batch smaller than the thread pool runs on the calling thread: waking the pool for one
+    # flight cost 8-16 ms on a loaded machine against 0.34 ms for the flight itself
+    kernel = _integrate_serial if n < numba.get_num_threads() else _integrate
+    kernel(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max)
     return BatchResult(t_out, states, final, t_stop, status, alpha_max)
 
 
