@@ -69,9 +69,8 @@ def evaluate(
     landed = np.asarray(stop_time_s) < crossing_time_s - 1e-9
     x_in = np.where(np.isnan(x[:, within]), np.asarray(final_range_m)[:, None], x[:, within])
     inside = np.all((x_in >= 0.0) & (x_in <= chord_length_m), axis=1)
-    range_tb = np.array([_value_at(time_s, xi, crossing_time_s) for xi in x])
-    range_tb = np.where(landed, final_range_m, range_tb)
-    height_tb = np.array([_value_at(time_s, hi, crossing_time_s) for hi in h])
+    range_tb = np.where(landed, final_range_m, values_at(time_s, x, crossing_time_s))
+    height_tb = values_at(time_s, h, crossing_time_s)
     height_tb = np.where(landed, 0.0, height_tb)
     below = height_tb <= np.asarray(release_height_m, dtype=float) + 1e-9
     bad = np.zeros(x.shape[0], dtype=bool) if diverged is None else np.asarray(diverged, dtype=bool).reshape(x.shape[0])
@@ -86,6 +85,35 @@ def _value_at(time_s: np.ndarray, values: np.ndarray, t: float) -> float:
         return float("nan")
     tt, vv = time_s[ok], values[ok]
     return float(np.interp(min(t, tt[-1]), tt, vv))
+
+
+def values_at(time_s: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
+    """Each row of ``values`` ``(N, n_time)`` at time ``t`` [s], or at its last sample before NaNs
+    if that comes earlier: row by row ``np.interp(min(t, t_last), t_valid, v_valid)`` over the
+    row's non-NaN samples (NaN for a row without any), with the same arithmetic as ``np.interp``
+    for one point -- bit-identical -- but for all rows at once. The trajectories of a batch are
+    NaN only after their end, a trailing block; a row with NaNs elsewhere is done one at a time."""
+    time_s = np.asarray(time_s, dtype=float)
+    v = np.atleast_2d(np.asarray(values, dtype=float))
+    out = np.full(v.shape[0], np.nan)
+    valid = ~np.isnan(v)
+    n_valid = np.count_nonzero(valid, axis=1)
+    trailing = np.all(valid == (np.arange(v.shape[1]) < n_valid[:, None]), axis=1)
+    rows = np.flatnonzero(trailing & (n_valid > 0))
+    last = n_valid[rows] - 1
+    x = np.minimum(t, time_s[last])
+    j = np.searchsorted(time_s, x, side="right") - 1  # time_s[j] <= x < time_s[j + 1], as np.interp finds it
+    at_sample = (j < 0) | (j == last) | (time_s[np.maximum(j, 0)] == x)
+    jj = np.clip(j, 0, None)
+    y = v[rows, jj]
+    inner = ~at_sample
+    j0, r0 = jj[inner], rows[inner]
+    slope = (v[r0, j0 + 1] - v[r0, j0]) / (time_s[j0 + 1] - time_s[j0])
+    y[inner] = slope * (x[inner] - time_s[j0]) + v[r0, j0]
+    out[rows] = y
+    for i in np.flatnonzero(~trailing):
+        out[i] = _value_at(time_s, v[i], t)
+    return out
 
 
 def zone_centre_x_m(chord_length_m: float) -> float:

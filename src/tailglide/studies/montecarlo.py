@@ -272,14 +272,16 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
 
 
 def _assemble(plan: Plan, done: dict):
-    """The finished chunks in sample order as the campaign's Dataset, its statistics in the attributes."""
+    """The finished chunks in sample order as the campaign's Dataset, its statistics in the attributes;
+    ``(dataset, statistics)``."""
     order = sorted(done)
     if [done[s][0] for s in order[:-1]] != order[1:] or order[0] != 0 or done[order[-1]][0] != plan.n_samples:
         raise RuntimeError("chunks do not cover the samples exactly once")  # cannot happen: a bug if it does
     data = {k: np.concatenate([done[s][1][k] for s in order]) for k in done[order[0]][1] if k != "time_s"}
     ds = _dataset(data, plan.time_s, 0, plan.attrs)
-    ds.attrs.update(as_attributes(summarize(ds)))
-    return ds
+    stats = summarize(ds)
+    ds.attrs.update(as_attributes(stats))
+    return ds, stats
 
 
 def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | None = None,
@@ -321,7 +323,8 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
     if ds is None:
         source_args = (scheduler, workers, numba_threads, connect_timeout_s)
         done = _fly_missing(plan, done, store, source_args, progress=progress, cancelled=cancelled, on_chunk=on_chunk)
-        ds = _assemble(plan, done)
+        ds, stats = _assemble(plan, done)
     if store is not None:
-        store.finish(ds, summarize(ds), keep_chunks=keep_chunks, write_final=not finished_before)
+        store.finish(ds, summarize(ds) if finished_before else stats, keep_chunks=keep_chunks,
+                     write_final=not finished_before)
     return ds
