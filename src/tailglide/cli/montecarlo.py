@@ -21,7 +21,9 @@ def montecarlo(
     n: int = typer.Option(1000, "-n", "--samples", help="Number of flights."),
     out: Path = typer.Option(Path("results/montecarlo"), "--out", "-o",
                              help="Directory for montecarlo.nc, statistics.json, figures."),
-    chunk_size: int = typer.Option(2000, help="Flights per chunk: one compiled batch, one file in DIR/chunks."),
+    chunk_size: Optional[int] = typer.Option(
+        None, help="Flights per chunk: one compiled batch, one file in DIR/chunks (default: a quarter of each "
+                   "worker's share, 2000 to 10000)."),
     workers: int = typer.Option(
         1, help="Processes of the local Dask cluster: one Dask thread and cores/workers numba threads each."),
     scheduler: Optional[str] = typer.Option(

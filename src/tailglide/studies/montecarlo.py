@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -37,6 +38,8 @@ from tailglide.studies.simulate import divergence_message
 from tailglide.studies.statistics import as_attributes, summarize
 
 DEFAULT_CHUNK_SIZE, DEFAULT_WORKERS, DEFAULT_OUTPUT_INTERVAL_S = 2000, 1, 0.2  # 1 worker x all cores: measured fastest
+#: Bounds of the chunk size chosen when none is given (:func:`auto_chunk_size`), and its memory cap.
+AUTO_CHUNK_RANGE, AUTO_CHUNK_BYTES = (DEFAULT_CHUNK_SIZE, 10_000), 2**28
 #: (sample, time) float32 trajectories, per-sample float64 results, int8 flags and the drawn inputs.
 TRAJECTORIES = {"x": ("m", "range (horizontal distance from release)"), "h": ("m", "height above ground"),
                 "vx": ("m s-1", "earth-frame horizontal velocity"),
@@ -156,6 +159,18 @@ class Plan:
     def chunk_dataset(self, data: dict, start: int):
         """A finished chunk as the Dataset of its file (identity and fingerprint attached)."""
         return _dataset(data, self.time_s, start, {**self.identity, "fingerprint": self.fingerprint})
+
+
+def auto_chunk_size(n_samples: int, workers: int, t_end_s: float, output_interval_s: float) -> int:
+    """Flights per chunk when none is given: a quarter of each worker's share, within
+    :data:`AUTO_CHUNK_RANGE`, and small enough that a chunk's outputs (12 float64 values per stored
+    time and flight) stay under :data:`AUTO_CHUNK_BYTES`. Every chunk file costs about 0.1 s of
+    fixed NetCDF overhead whatever its size, so 100,000 flights in 10 chunks instead of 50 save
+    that overhead four times over; four chunks per worker keep the workers busy to the end."""
+    n_out = math.floor(t_end_s / output_interval_s + 1e-9) + 2
+    by_memory = max(1, AUTO_CHUNK_BYTES // (n_out * 12 * 8))
+    lo, hi = AUTO_CHUNK_RANGE
+    return int(min(by_memory, min(max(-(-int(n_samples) // (4 * int(workers))), lo), hi)))
 
 
 def check_options(scenario: Scenario, n_samples, chunk_size, workers, output_interval_s) -> None:
@@ -285,7 +300,7 @@ def _assemble(plan: Plan, done: dict):
 
 
 def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | None = None,
-                 chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int = DEFAULT_WORKERS, scheduler=None,
+                 chunk_size: int | None = None, workers: int = DEFAULT_WORKERS, scheduler=None,
                  resume: bool = False, output_interval_s: float = DEFAULT_OUTPUT_INTERVAL_S, keep_chunks: bool = False,
                  progress: Progress | None = None, cancelled: CancelCheck | None = None, on_chunk=None,
                  numba_threads: int | None = None, connect_timeout_s: float = 10.0):
@@ -293,6 +308,8 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
 
     Parameters
     ----------
+    chunk_size
+        Flights per chunk (one compiled batch, one file); None: :func:`auto_chunk_size`.
     scheduler
         None (a LocalCluster of ``workers`` processes, one Dask thread each, numba on
         cores / workers threads), ``"inprocess"`` (chunks flown in this process, no Dask), a
@@ -313,6 +330,9 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
         Over ``(sample, time)`` (see README, "Monte Carlo").
     """
     check_callbacks(progress, cancelled)
+    if chunk_size is None:
+        check_options(scenario, n_samples, 1, workers, output_interval_s)
+        chunk_size = auto_chunk_size(n_samples, workers, scenario.t_end_s, output_interval_s)
     check_options(scenario, n_samples, chunk_size, workers, output_interval_s)
     plan = plan_campaign(scenario, n_samples, output_interval_s, chunk_size)
     store = None
