@@ -2,13 +2,17 @@
 
     python benchmarks/bench_montecarlo.py            # 10,000 and 100,000 samples
     python benchmarks/bench_montecarlo.py --quick    # 10,000 only
+    python benchmarks/bench_montecarlo.py --sizes 100000 --variants inproc,inproc2000,dask12 --repeat 1
 
 The paper's baseline with every deviation on (CL, CD, Cm, density, process noise). Each campaign
 is timed end to end -- sampling, flight, eq 5 verdicts, statistics, chunk files and
 ``montecarlo.nc`` written -- and reported in sample-steps per second (flights x RK4 steps).
 Printed, all measured in this run:
 
-* ``scheduler="inprocess"`` (chunks flown in this process, numba on every core);
+* the eq 5 values at T_b of a 10,000-flight chunk, vectorised (now) against the loop over flights
+  they replaced (before), checked equal;
+* ``scheduler="inprocess"`` (chunks flown in this process, numba on every core), in the campaign's
+  own chunks and in chunks of 2000 (the former default: five times the chunk files);
 * a Dask LocalCluster started and stopped by the campaign, in both layouts: 1 worker process x
   2 numba threads (the default) and 2 worker processes x 1 numba thread; and 2 x 1 on a cluster
   that is already running (what ``--scheduler ADDRESS`` gives);
@@ -18,7 +22,8 @@ Printed, all measured in this run:
 * the same campaign flown one trajectory at a time with SciPy ``solve_ivp`` (RK45, rtol 1e-6;
   timed on a subset and scaled by N; no process noise, which the reference solver does not take).
 
-The Dask overhead is (LocalCluster time) / (in-process time) - 1.
+Each campaign line gives its time over the integrator alone (target: within 15 %). The Dask
+overhead is (LocalCluster time) / (in-process time) - 1.
 """
 
 from __future__ import annotations
@@ -41,10 +46,15 @@ def timed(fn) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="10,000 samples only")
-    parser.add_argument("--chunk-size", type=int, default=2000)
+    parser.add_argument("--sizes", default=None, help="comma-separated sample counts (overrides --quick)")
+    parser.add_argument("--chunk-size", type=int, default=None, help="default: the campaign's own choice")
     parser.add_argument("--repeat", type=int, default=2, help="best of this many interleaved runs")
+    parser.add_argument("--variants", default=None,
+                        help=f"comma-separated subset of {','.join(VARIANTS)} (default: all)")
     args = parser.parse_args()
     sizes = (10_000,) if args.quick else (10_000, 100_000)
+    if args.sizes:
+        sizes = tuple(int(v) for v in args.sizes.split(","))
 
     from distributed import Client, LocalCluster
 
@@ -53,7 +63,7 @@ def main() -> None:
     from tailglide.flight.integrate import integrate_batch
     from tailglide.flight.reference import solve_reference
     from tailglide.flight.setup import prepare
-    from tailglide.studies.montecarlo import DEFAULT_WORKERS, run_campaign
+    from tailglide.studies.montecarlo import DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_WORKERS, auto_chunk_size, run_campaign
 
     scenario = Scenario(name="paper_baseline")
     setup = prepare(scenario)
@@ -62,16 +72,19 @@ def main() -> None:
     run_campaign(scenario, 200, scheduler="inprocess")  # compile / load the caches outside the timing
     load = os.getloadavg()[0]
     print(f"baseline, all deviations on: {t_end:.3f} s flight, RK4 step {dt * 1e3:.3f} ms ({n_steps} steps), "
-          f"chunks of {args.chunk_size}, {os.cpu_count()} cores, load average {load:.1f} at start")
+          f"chunks of {args.chunk_size or 'auto'}, {os.cpu_count()} cores, load average {load:.1f} at start")
 
     def campaign(n, **kw):
+        kw = {"chunk_size": args.chunk_size, **kw}
         with tempfile.TemporaryDirectory() as d:
-            return timed(lambda: run_campaign(scenario, n, out_dir=d, chunk_size=args.chunk_size, **kw))
+            return timed(lambda: run_campaign(scenario, n, out_dir=d, **kw))
 
     def integrator_alone(n):
+        chunk = args.chunk_size or auto_chunk_size(n, DEFAULT_WORKERS, t_end, DEFAULT_OUTPUT_INTERVAL_S)
+
         def run():
-            for a in range(0, n, args.chunk_size):
-                dev = sample_deviations(scenario.deviations, a, min(a + args.chunk_size, n))
+            for a in range(0, n, chunk):
+                dev = sample_deviations(scenario.deviations, a, min(a + chunk, n))
                 y0 = np.repeat(setup.initial_state[None], dev.stop - dev.start, axis=0)
                 integrate_batch(setup.model, y0, t_end_s=t_end, dt_s=dt, output_interval_s=0.2, factors=dev.factors,
                                 noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys)
@@ -86,16 +99,21 @@ def main() -> None:
     def rate(n, t):
         return f"{t:7.1f} s  {n * n_steps / t / 1e6:6.2f} M sample-steps/s"
 
+    verdicts(scenario, setup, n_steps)
     results, default = {}, {1: "dask12", 2: "dask"}[DEFAULT_WORKERS]
     variants = {
         "inproc": ("campaign, scheduler='inprocess'              ", dict(scheduler="inprocess")),
+        "inproc2000": ("  the same in chunks of 2000 (the old default)", dict(scheduler="inprocess", chunk_size=2000)),
         "dask": ("campaign, LocalCluster 2 workers x 1 thread  ", dict(workers=2)),
         "dask12": ("campaign, LocalCluster 1 worker x 2 threads  ", dict(workers=1)),
         "running": ("campaign, running cluster 2 x 1 (--scheduler)", None),
     }
+    chosen = set(args.variants.split(",")) if args.variants else set(VARIANTS)
+    variants = {k: v for k, v in variants.items() if k in chosen}
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
             Client(cluster) as client:
-        variants["running"] = (variants["running"][0], dict(scheduler=client, numba_threads=1))
+        if "running" in variants:
+            variants["running"] = (variants["running"][0], dict(scheduler=client, numba_threads=1))
         client.run(lambda: __import__("tailglide.studies.montecarlo"))  # a running cluster has its imports done
         for n in sizes:
             print(f"\n{n:,} samples ({n * n_steps / 1e6:.0f} M sample-steps), best of {args.repeat}, "
@@ -106,22 +124,64 @@ def main() -> None:
                 for key, (_, kw) in variants.items():
                     r[key] = min(r.get(key, math.inf), campaign(n, **kw))
             for key, (label, _) in variants.items():
-                print(f"  {label} {rate(n, r[key])}" + ("   (default)" if key == default else ""))
+                print(f"  {label} {rate(n, r[key])}   {r[key] / r['alone'] - 1:+6.1%} on the integrator"
+                      + ("   (default)" if key == default else ""))
             t_scipy = t_ref_one * n
+            best = min(r[k] for k in variants)
             print(f"  SciPy solve_ivp one at a time (from {n_ref})     {t_scipy:7.0f} s   "
-                  f"ratio {t_scipy / r[default]:.0f}x (default campaign), {t_scipy / r['inproc']:.0f}x (in-process)")
-            best = min(r["inproc"], r[default])
+                  f"ratio {t_scipy / best:.0f}x (fastest campaign)")
             print(f"  target >= 20 M sample-steps/s end to end: {'met' if n * n_steps / best >= 20e6 else 'NOT met'}")
+            print(f"  target: campaign within 15 % of the integrator alone: "
+                  f"{'met' if best <= 1.15 * r['alone'] else 'NOT met'} (fastest {best / r['alone'] - 1:+.1%})")
 
     n = sizes[-1]
     r = results[n]
-    print(f"\nDask overhead at {n:,} samples: LocalCluster started by the campaign {r[default] / r['inproc'] - 1:+.1%} "
-          f"(default layout), {r['dask'] / r['inproc'] - 1:+.1%} (2 x 1); already running 2 x 1 "
-          f"{r['running'] / r['inproc'] - 1:+.1%} (target < 15 %)")
-    print(f"time for {n:,} samples end to end: {r[default]:.1f} s (default), {r['inproc']:.1f} s (in-process)")
-    print(f"layouts at {n:,}: 2 workers x 1 thread {r['dask']:.1f} s, 1 worker x 2 threads {r['dask12']:.1f} s -> "
-          f"{'2 x 1' if r['dask'] <= r['dask12'] else '1 x 2'} faster")
+    if {"inproc", "dask", "dask12", "running"} <= set(variants):
+        print(f"\nDask overhead at {n:,} samples: LocalCluster started by the campaign "
+              f"{r[default] / r['inproc'] - 1:+.1%} (default layout), {r['dask'] / r['inproc'] - 1:+.1%} (2 x 1); "
+              f"already running 2 x 1 {r['running'] / r['inproc'] - 1:+.1%} (target < 15 %)")
+        print(f"time for {n:,} samples end to end: {r[default]:.1f} s (default), {r['inproc']:.1f} s (in-process)")
+        print(f"layouts at {n:,}: 2 workers x 1 thread {r['dask']:.1f} s, 1 worker x 2 threads {r['dask12']:.1f} s -> "
+              f"{'2 x 1' if r['dask'] <= r['dask12'] else '1 x 2'} faster")
     print(f"load average at end {os.getloadavg()[0]:.1f}")
+
+
+def verdicts(scenario, setup, n_steps, n=10_000):
+    """Eq 5 verdicts of one 10,000-flight chunk: the vectorised values at T_b against the loop over
+    flights they replaced (np.interp per flight), same trajectories, same run."""
+    from tailglide.flight.deviations import sample_deviations
+    from tailglide.flight.integrate import integrate_batch
+    from tailglide.mission import values_at
+
+    dev = sample_deviations(scenario.deviations, 0, n)
+    y0 = np.repeat(setup.initial_state[None], n, axis=0)
+    r = integrate_batch(setup.model, y0, t_end_s=scenario.t_end_s, dt_s=setup.dt_s, output_interval_s=0.2,
+                        factors=dev.factors, noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys)
+    tb = min(scenario.mission.crossing_time_s, scenario.t_end_s)
+
+    def loop():  # the former mission.evaluate: one np.interp per flight and variable
+        out = []
+        for rows in (r.states[..., 4], r.states[..., 5]):
+            vals = []
+            for row in rows:
+                ok = ~np.isnan(row)
+                vals.append(np.nan if not ok.any() else float(np.interp(min(tb, r.time_s[ok][-1]), r.time_s[ok],
+                                                                           row[ok])))
+            out.append(np.array(vals))
+        return out
+
+    def vectorised():
+        return [values_at(r.time_s, r.states[..., j], tb) for j in (4, 5)]
+
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(loop(), vectorised()))
+    t_loop = min(timed(loop) for _ in range(3))
+    t_vec = min(timed(vectorised) for _ in range(3))
+    print(f"\neq 5 range and height at T_b, {n:,} flights: loop over flights {t_loop * 1e3:.1f} ms, vectorised "
+          f"{t_vec * 1e3:.1f} ms ({t_loop / t_vec:.0f}x; {t_loop / (n * n_steps) * 1e9:.2f} -> "
+          f"{t_vec / (n * n_steps) * 1e9:.3f} ns per sample-step)")
+
+
+VARIANTS = ("inproc", "inproc2000", "dask", "dask12", "running")
 
 
 if __name__ == "__main__":

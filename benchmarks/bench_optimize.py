@@ -113,10 +113,30 @@ def design_cost():
         t0 = time.perf_counter()
         ev(x[2:])
         costs[name] = (time.perf_counter() - t0) / (x.shape[0] - 2)
+    from tailglide.aero.builtin import builtin_aero
+    from tailglide.flight import integrate
+
+    ev, problem = evaluator(sc)
+    serial = integrate._integrate_serial
+    integrate._integrate_serial = integrate._integrate  # before: a design's one flight on the thread pool
+    try:
+        t0 = time.perf_counter()
+        ev(x[2:] + 1e-6)  # new designs (the archive would return the ones above)
+        pool = (time.perf_counter() - t0) / (x.shape[0] - 2)
+    finally:
+        integrate._integrate_serial = serial
+    tails = [problem.design_scenario(xi).shape.tail() for xi in x[2:]]
+    t0 = time.perf_counter()
+    for tail in tails:
+        builtin_aero(tail, span_model=sc.aero.span_model, use_cache=False)
+    table = (time.perf_counter() - t0) / len(tails)
     base = costs["built-in model"]
     print(f"\ncost of one design (table, trim, one flight), {x.shape[0] - 2} random shapes:")
     for name, c in costs.items():
         print(f"  {name:32s} {1e3 * c:7.1f} ms   {c / base:5.2f}x the built-in model")
+    print(f"  built-in, flight on the thread pool (before): {1e3 * pool:7.1f} ms ({pool / base:.2f}x now); of the "
+          f"{1e3 * base:.1f} ms now the built-in table alone takes {1e3 * table:.1f} ms (load average "
+          f"{os.getloadavg()[0]:.1f})")
     print(f"  (surrogate training, 480 samples: {t_fit:.1f} s, i.e. {t_fit / base:.0f} built-in designs)")
 
 

@@ -6,7 +6,9 @@
 Prints, for the paper's baseline (built-in aerodynamics, 10 s):
 
 * one trajectory: the compiled RK4 against ``scipy.integrate.solve_ivp`` (RK45, a plain Python
-  right-hand side calling the same dynamics), as trajectories per second;
+  right-hand side calling the same dynamics), as trajectories per second; and on the calling
+  thread (now: a batch smaller than the thread pool) against the thread pool (before), 20 calls
+  each, best, median and worst;
 * a batch of N with +-2 % CL/CD scaling: against the same campaign flown one trajectory at a time
   with solve_ivp (timed on a subset and scaled by N; the per-trajectory cost is flat), as
   trajectories per second and sample-steps per second;
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 
 import numpy as np
@@ -35,6 +38,7 @@ def main() -> None:
 
     from tailglide import Scenario
     from tailglide.aero.builtin import builtin_aero
+    from tailglide.flight import integrate
     from tailglide.flight.integrate import integrate_batch
     from tailglide.flight.reference import solve_reference
     from tailglide.flight.setup import prepare
@@ -54,6 +58,18 @@ def main() -> None:
     t_ref = best_of(lambda: solve_reference(setup.model, y0, t_end_s=t_end, rtol=1e-6, atol=1e-8), 3)
     print(f"one trajectory   tailglide {t_one * 1e3:8.3f} ms   solve_ivp RK45 (rtol 1e-6) {t_ref * 1e3:8.1f} ms"
           f"   ratio {t_ref / t_one:8.1f}x")
+    serial = integrate._integrate_serial
+    integrate._integrate_serial = integrate._integrate  # the former path: one flight on the thread pool
+    try:
+        integrate_batch(setup.model, y0[None], **kw)
+        pool = [best_of(lambda: integrate_batch(setup.model, y0[None], **kw), 1) for _ in range(20)]
+    finally:
+        integrate._integrate_serial = serial
+    mine = [best_of(lambda: integrate_batch(setup.model, y0[None], **kw), 1) for _ in range(20)]
+    print(f"one trajectory, on the calling thread (now) / on the thread pool (before): best {min(mine) * 1e3:.3f} / "
+          f"{min(pool) * 1e3:.3f} ms, median {np.median(mine) * 1e3:.3f} / {np.median(pool) * 1e3:.3f} ms, worst "
+          f"{max(mine) * 1e3:.3f} / {max(pool) * 1e3:.3f} ms ({np.median(pool) / np.median(mine):.1f}x at the median;"
+          f" load average {os.getloadavg()[0]:.1f})")
 
     rng = np.random.default_rng(1)
     factors = np.ones((n, 4))
