@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -37,6 +38,8 @@ from tailglide.studies.simulate import divergence_message
 from tailglide.studies.statistics import as_attributes, summarize
 
 DEFAULT_CHUNK_SIZE, DEFAULT_WORKERS, DEFAULT_OUTPUT_INTERVAL_S = 2000, 1, 0.2  # 1 worker x all cores: measured fastest
+#: Bounds of the chunk size chosen when none is given (:func:`auto_chunk_size`), and its memory cap.
+AUTO_CHUNK_RANGE, AUTO_CHUNK_BYTES = (DEFAULT_CHUNK_SIZE, 10_000), 2**28
 #: (sample, time) float32 trajectories, per-sample float64 results, int8 flags and the drawn inputs.
 TRAJECTORIES = {"x": ("m", "range (horizontal distance from release)"), "h": ("m", "height above ground"),
                 "vx": ("m s-1", "earth-frame horizontal velocity"),
@@ -158,6 +161,18 @@ class Plan:
         return _dataset(data, self.time_s, start, {**self.identity, "fingerprint": self.fingerprint})
 
 
+def auto_chunk_size(n_samples: int, workers: int, t_end_s: float, output_interval_s: float) -> int:
+    """Flights per chunk when none is given: a quarter of each worker's share, within
+    :data:`AUTO_CHUNK_RANGE`, and small enough that a chunk's outputs (12 float64 values per stored
+    time and flight) stay under :data:`AUTO_CHUNK_BYTES`. Every chunk file costs about 0.1 s of
+    fixed NetCDF overhead whatever its size, so 100,000 flights in 10 chunks instead of 50 save
+    that overhead four times over; four chunks per worker keep the workers busy to the end."""
+    n_out = math.floor(t_end_s / output_interval_s + 1e-9) + 2
+    by_memory = max(1, AUTO_CHUNK_BYTES // (n_out * 12 * 8))
+    lo, hi = AUTO_CHUNK_RANGE
+    return int(min(by_memory, min(max(-(-int(n_samples) // (4 * int(workers))), lo), hi)))
+
+
 def check_options(scenario: Scenario, n_samples, chunk_size, workers, output_interval_s) -> None:
     """Refuse a bad sample count, chunk size, worker count or output interval (one-line CampaignError)."""
     for name, value, low in (("n_samples (-n)", n_samples, 1), ("chunk size", chunk_size, 1)):
@@ -272,18 +287,20 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
 
 
 def _assemble(plan: Plan, done: dict):
-    """The finished chunks in sample order as the campaign's Dataset, its statistics in the attributes."""
+    """The finished chunks in sample order as the campaign's Dataset, its statistics in the attributes;
+    ``(dataset, statistics)``."""
     order = sorted(done)
     if [done[s][0] for s in order[:-1]] != order[1:] or order[0] != 0 or done[order[-1]][0] != plan.n_samples:
         raise RuntimeError("chunks do not cover the samples exactly once")  # cannot happen: a bug if it does
     data = {k: np.concatenate([done[s][1][k] for s in order]) for k in done[order[0]][1] if k != "time_s"}
     ds = _dataset(data, plan.time_s, 0, plan.attrs)
-    ds.attrs.update(as_attributes(summarize(ds)))
-    return ds
+    stats = summarize(ds)
+    ds.attrs.update(as_attributes(stats))
+    return ds, stats
 
 
 def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | None = None,
-                 chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int = DEFAULT_WORKERS, scheduler=None,
+                 chunk_size: int | None = None, workers: int = DEFAULT_WORKERS, scheduler=None,
                  resume: bool = False, output_interval_s: float = DEFAULT_OUTPUT_INTERVAL_S, keep_chunks: bool = False,
                  progress: Progress | None = None, cancelled: CancelCheck | None = None, on_chunk=None,
                  numba_threads: int | None = None, connect_timeout_s: float = 10.0):
@@ -291,6 +308,8 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
 
     Parameters
     ----------
+    chunk_size
+        Flights per chunk (one compiled batch, one file); None: :func:`auto_chunk_size`.
     scheduler
         None (a LocalCluster of ``workers`` processes, one Dask thread each, numba on
         cores / workers threads), ``"inprocess"`` (chunks flown in this process, no Dask), a
@@ -311,6 +330,9 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
         Over ``(sample, time)`` (see README, "Monte Carlo").
     """
     check_callbacks(progress, cancelled)
+    if chunk_size is None:
+        check_options(scenario, n_samples, 1, workers, output_interval_s)
+        chunk_size = auto_chunk_size(n_samples, workers, scenario.t_end_s, output_interval_s)
     check_options(scenario, n_samples, chunk_size, workers, output_interval_s)
     plan = plan_campaign(scenario, n_samples, output_interval_s, chunk_size)
     store = None
@@ -321,7 +343,8 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
     if ds is None:
         source_args = (scheduler, workers, numba_threads, connect_timeout_s)
         done = _fly_missing(plan, done, store, source_args, progress=progress, cancelled=cancelled, on_chunk=on_chunk)
-        ds = _assemble(plan, done)
+        ds, stats = _assemble(plan, done)
     if store is not None:
-        store.finish(ds, summarize(ds), keep_chunks=keep_chunks, write_final=not finished_before)
+        store.finish(ds, summarize(ds) if finished_before else stats, keep_chunks=keep_chunks,
+                     write_final=not finished_before)
     return ds
