@@ -28,15 +28,23 @@ from tailglide.io import save_text
 _COEFFS = ("Cl", "Cd", "CmPitch")
 
 
-def _data_file(case_dir: Path, name: str, candidates: tuple[str, ...]) -> Path | None:
+def _data_files(case_dir: Path, name: str, candidates: tuple[str, ...]) -> list[Path]:
+    """The output files of a function object, one per start time (a resumed run adds one), oldest first."""
     root = Path(case_dir) / "postProcessing" / name
     if not root.is_dir():
-        return None
+        return []
+    out = []
     for start in sorted(root.iterdir(), key=lambda p: float(p.name) if _is_number(p.name) else -1.0):
         for cand in candidates:
             if (start / cand).exists():
-                return start / cand
-    return None
+                out.append(start / cand)
+                break
+    return out
+
+
+def _data_file(case_dir: Path, name: str, candidates: tuple[str, ...]) -> Path | None:
+    files = _data_files(case_dir, name, candidates)
+    return files[0] if files else None
 
 
 def _is_number(text: str) -> bool:
@@ -54,23 +62,30 @@ def read_coefficients(case_dir: str | Path, name: str) -> dict | None:
     versions); columns are found by the header. A partly written last line is skipped. Returns None
     when the file does not exist yet.
     """
-    path = _data_file(Path(case_dir), name, ("coefficient.dat", "forceCoeffs.dat"))
-    if path is None:
+    paths = _data_files(Path(case_dir), name, ("coefficient.dat", "forceCoeffs.dat"))
+    if not paths:
         return None
     header, rows = None, []
-    for line in path.read_text(errors="replace").splitlines():
-        if line.startswith("#"):
-            cols = line[1:].split()
-            if cols and cols[0] == "Time":
-                header = cols
+    for path in paths:  # a resumed run: a later start replaces the iterations from its start on
+        file_header, file_rows = None, []
+        for line in path.read_text(errors="replace").splitlines():
+            if line.startswith("#"):
+                cols = line[1:].split()
+                if cols and cols[0] == "Time":
+                    file_header = cols
+                continue
+            parts = line.split()
+            if file_header is None or len(parts) != len(file_header):
+                continue
+            try:
+                file_rows.append([float(v) for v in parts])
+            except ValueError:
+                continue
+        if file_header is None or (header is not None and file_header != header):
             continue
-        parts = line.split()
-        if header is None or len(parts) != len(header):
-            continue
-        try:
-            rows.append([float(v) for v in parts])
-        except ValueError:
-            continue
+        header = file_header
+        if file_rows:
+            rows = [r for r in rows if r[0] < file_rows[0][0]] + file_rows
     if header is None:
         return None
     data = np.array(rows, dtype=float).reshape(-1, len(header))
@@ -119,6 +134,32 @@ def read_yplus(case_dir: str | Path) -> dict:
         except ValueError:
             continue
     return out
+
+
+_RESIDUAL = re.compile(r"Solving for (\w+), Initial residual = ([-+0-9.eE]+)")
+
+
+def last_residuals(log_path: str | Path) -> dict[str, float]:
+    """Initial residuals of the last complete iteration in a ``simpleFoam`` log (``{}`` if none);
+    only the log's last 64 kB are read."""
+    path = Path(log_path)
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, 2)
+            size = fh.tell()
+            fh.seek(max(0, size - 65536))
+            text = fh.read().decode(errors="replace")
+    except OSError:
+        return {}
+    blocks = _TIME.split(text)
+    for block in reversed(blocks[1:-1] if len(blocks) > 2 else blocks[1:]):
+        found = _RESIDUAL.findall(block)
+        if found:
+            out: dict[str, float] = {}
+            for name, value in found:
+                out.setdefault(name, float(value))
+            return out
+    return {}
 
 
 _TIME = re.compile(r"^Time = ", re.MULTILINE)
@@ -199,19 +240,26 @@ def window_means(case_dir: str | Path, names: dict[str, str], window: int) -> tu
 
 
 def write_table_csv(results: list[CaseResult], path: str | Path, *, source: str, chord_m: float,
-                    slab_m: float, moment_reference_m=(0.0, 0.0)) -> Path:
+                    slab_m: float, moment_reference_m=(0.0, 0.0), dimension: int = 2,
+                    span_m: float | None = None) -> Path:
     """The converged points as a table the simulator loads (``alpha_deg, CL, CD, Cm``).
 
     Failed points are left out and listed in a comment. Coefficients: total of the elements per
-    unit span on the chord (see the module docstring for the S = b c reading).
+    unit span on the chord (see the module docstring for the S = b c reading); for
+    ``dimension = 3`` the full tail of span ``span_m`` (both sections and both plates) on S = b c.
     """
     good = sorted((r for r in results if r.ok), key=lambda r: r.alpha_deg)
     bad = [r for r in results if not r.ok]
     x, z = (float(v) for v in moment_reference_m)
-    lines = ["# aerodynamic table from 2-D RANS (tailglide.cfd: OpenFOAM simpleFoam, k-omega SST)",
+    if dimension == 3:
+        meaning = (f"# coefficients: the whole tail (both sections, both side plates) of span b = {span_m!r} m on "
+                   f"S = b c (the half model's forces on S / 2)")
+    else:
+        meaning = (f"# coefficients: total of all elements per unit span, on the chord c = {chord_m!r} m and the slab "
+                   f"c * t (t = {slab_m!r} m); read on S = b c they are the tail of span b in 2-D flow")
+    lines = [f"# aerodynamic table from {dimension}-D RANS (tailglide.cfd: OpenFOAM simpleFoam, k-omega SST)",
              f"# source: {' '.join(source.split())}",
-             f"# coefficients: total of all elements per unit span, on the chord c = {chord_m!r} m and the slab "
-             f"c * t (t = {slab_m!r} m); read on S = b c they are the tail of span b in 2-D flow",
+             meaning,
              f"# reference values (not read from CSV, pass them to load_table): reference_chord_m = {chord_m!r}, "
              f"moment_reference_m = ({x!r}, {z!r}); Cm nose-up positive",
              *(f"# left out: alpha_deg = {r.alpha_deg:g}: {r.status}: {' '.join(r.message.split())}" for r in bad),

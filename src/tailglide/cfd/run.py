@@ -112,6 +112,12 @@ def _set_stop_at(case_dir: Path, value: str, end_time: int | None = None) -> Non
     os.utime(path, (future, future))
 
 
+def _set_write_interval(case_dir: Path, every: int) -> None:
+    path = case_dir / "system" / "controlDict"
+    text = re.sub(r"^writeInterval\s+\S+;", f"writeInterval   {int(every)};", path.read_text(), flags=re.MULTILINE)
+    save_text(path, text)
+
+
 def _clean(case_dir: Path) -> None:
     import shutil
 
@@ -122,20 +128,52 @@ def _clean(case_dir: Path) -> None:
             shutil.rmtree(child, ignore_errors=True)
 
 
+def latest_iteration(case_dir: str | Path) -> int:
+    """The latest written iteration of a case (its own time folders or ``processor0``'s), 0 if none."""
+    case = Path(case_dir)
+    best = 0
+    for root in (case, case / "processor0"):
+        if root.is_dir():
+            for child in root.iterdir():
+                if child.is_dir() and child.name.isdigit():
+                    best = max(best, int(child.name))
+    return best
+
+
 def run_solver(case_dir: str | Path, rule: Convergence, *, n_procs: int = 1, poll_s: float = 2.0,
-               timeout_s: float | None = None, reconstruct: bool = True) -> SolverRun:
+               timeout_s: float | None = None, reconstruct: bool = True, resume: bool = False,
+               write_every: int | None = None, on_poll=None) -> SolverRun:
     """Run ``simpleFoam`` in ``case_dir`` (serial, or ``mpirun -np n_procs`` with hierarchical
     decomposition), stopping on force-coefficient convergence. Logs: ``log.decomposePar``,
     ``log.simpleFoam``, ``log.reconstructPar``. Never raises for a diverged or unconverged run:
-    the status says so; raises :class:`AeroDataError` only when a tool cannot be started."""
+    the status says so; raises :class:`AeroDataError` only when a tool cannot be started.
+
+    ``resume``: go on from the latest written iteration (``startFrom latestTime``; the force
+    histories of the earlier runs are kept and read as one). ``write_every``: write the fields
+    every so many iterations (only the latest set is kept), so that a killed run can resume.
+    ``on_poll(iteration, history, verdict, elapsed_s)`` is called at every poll (progress).
+    Ctrl-C (KeyboardInterrupt) asks the solver to write and stop (``writeNow``), waits for it up to
+    a minute, and is raised again: the case can then be resumed from that iteration.
+    """
     case = Path(case_dir)
-    _clean(case)
+    resume = resume and latest_iteration(case) > 0
+    log_name = "log.simpleFoam"
+    if resume:
+        k = 1
+        while (case / f"log.simpleFoam.{k}").exists():
+            k += 1
+        if (case / log_name).exists():
+            (case / log_name).rename(case / f"log.simpleFoam.{k}")
+    else:
+        _clean(case)
     _set_stop_at(case, "endTime", rule.max_iterations)
-    if n_procs > 1:
+    if write_every:
+        _set_write_interval(case, write_every)
+    if n_procs > 1 and not (resume and (case / "processor0").is_dir()):
         foam.run_tool(["decomposePar", "-force"], case, "log.decomposePar", timeout_s=600)
     cmd = foam.mpi_command("simpleFoam", n_procs) + ["-case", str(case)]
     start = time.monotonic()
-    log = open(case / "log.simpleFoam", "w")  # the solver's own output, streamed as it runs
+    log = open(case / log_name, "w")  # the solver's own output, streamed as it runs
     try:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=foam.foam_env(), start_new_session=True)
     except OSError as exc:
@@ -165,7 +203,16 @@ def run_solver(case_dir: str | Path, rule: Convergence, *, n_procs: int = 1, pol
                 verdict = Verdict(NOT_CONVERGED, f"stopped after the time limit of {timeout_s:g} s; {verdict.message}",
                                   verdict.iterations)
                 break
+            if on_poll is not None and hist is not None and len(hist["iteration"]):
+                on_poll(verdict.iterations, hist, verdict, time.monotonic() - start)
             time.sleep(poll_s)
+    except KeyboardInterrupt:
+        _set_stop_at(case, "writeNow")  # a clean stop: the fields of this iteration are written
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            pass
+        raise
     finally:
         if proc.poll() is None:
             _kill(proc)

@@ -3,7 +3,7 @@
 Procedure of Celik et al., "Procedure for estimation and reporting of uncertainty due to
 discretization in CFD applications", J. Fluids Eng. 130 (2008) 078001, after Roache (1994, 1998):
 three meshes, fine (1), medium (2), coarse (3), with representative cell size h = (A / N)^(1/2) in
-2-D; refinement ratios r21 = h2 / h1, r32 = h3 / h2; apparent order p from
+2-D, (V / N)^(1/3) in 3-D; refinement ratios r21 = h2 / h1, r32 = h3 / h2; apparent order p from
 
     p = |ln|e32 / e21| + q(p)| / ln r21,  q(p) = ln((r21^p - s) / (r32^p - s)),  s = sign(e32 / e21)
 
@@ -41,9 +41,12 @@ class GridConvergence:
 
 
 def grid_convergence(phi_fine: float, phi_medium: float, phi_coarse: float, n_fine: int, n_medium: int,
-                     n_coarse: int, *, formal_order: float = 2.0) -> GridConvergence:
-    """Richardson extrapolation and GCI of one quantity on three 2-D meshes (see module docstring)."""
-    h1, h2, h3 = (1.0 / math.sqrt(n) for n in (n_fine, n_medium, n_coarse))
+                     n_coarse: int, *, formal_order: float = 2.0, dimension: int = 2) -> GridConvergence:
+    """Richardson extrapolation and GCI of one quantity on three meshes of ``dimension`` 2 or 3
+    (see module docstring)."""
+    if dimension not in (2, 3):
+        raise ValueError(f"dimension = {dimension!r}: allowed: 2 or 3")
+    h1, h2, h3 = (float(n) ** (-1.0 / dimension) for n in (n_fine, n_medium, n_coarse))
     r21, r32 = h2 / h1, h3 / h2
     if not (r21 > 1.0 and r32 > 1.0):
         raise ValueError(f"cells {n_fine}, {n_medium}, {n_coarse}: allowed: fine > medium > coarse")
@@ -77,7 +80,7 @@ def grid_convergence(phi_fine: float, phi_medium: float, phi_coarse: float, n_fi
                            p, extrap, gci21, gci32)
 
 
-def mesh_study_table(results: dict, cells: dict) -> tuple[list[list[str]], dict]:
+def mesh_study_table(results: dict, cells: dict, dimension: int = 2) -> tuple[list[list[str]], dict]:
     """Rows comparing this study's (CL, CD) per mesh with the paper's Table 4, and the GCI results.
 
     ``results[level] = (CL, CD)``, ``cells[level] = n``, levels ``coarse, medium, fine``.
@@ -85,7 +88,7 @@ def mesh_study_table(results: dict, cells: dict) -> tuple[list[list[str]], dict]
     gci = {}
     for j, name in enumerate(("CL", "CD")):
         gci[name] = grid_convergence(results["fine"][j], results["medium"][j], results["coarse"][j],
-                                     cells["fine"], cells["medium"], cells["coarse"])
+                                     cells["fine"], cells["medium"], cells["coarse"], dimension=dimension)
     rows = []
     for level in ("coarse", "medium", "fine"):
         cl, cd = results[level]

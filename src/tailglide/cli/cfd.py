@@ -69,11 +69,11 @@ def _require_tools(openfoam: bool = True) -> None:
         raise ImportError("simpleFoam/checkMesh not on PATH: install OpenFOAM (bash .ci/cfd-setup)")
 
 
-def _print_points(results) -> None:
+def _print_points(results, title: str = "2-D RANS, per unit span on c (total = sum of elements)") -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="2-D RANS, per unit span on c (total = sum of elements)")
+    table = Table(title=title)
     for col in ("alpha [deg]", "status", "iter", "CL", "CD", "Cm", "CL per element", "y+ max", "k bounded", "time [s]"):
         table.add_column(col, justify="right")
     for r in sorted(results, key=lambda r: r.alpha_deg):
@@ -104,12 +104,18 @@ ScenarioArg = typer.Argument(None, help="Scenario TOML ([shape], [deployment]); 
 LevelOpt = typer.Option("medium", "--level", help="Mesh level: coarse, medium or fine.")
 FarOpt = typer.Option(400.0, "--farfield", help="Far-field radius [chords].")
 ProcsOpt = typer.Option(2, "--procs", "-n", help="MPI ranks (1 = serial).")
+PLATE_MM = Number(0.0, 1000.0, "mm", low_open=True)
+DimOpt = typer.Option(2, "--dimension", "-d", help="2: sections in 2-D flow; 3: the duct with side plates "
+                      "(half model, snappyHexMesh; levels smoke, coarse, medium, fine).")
+PlateOpt = typer.Option(None, "--plate-thickness", help="3-D: side-plate thickness [mm]; default 0.025 c (5 mm).")
+EdgeOpt = typer.Option("round", "--plate-edge", help="3-D: side-plate rim, round or square.")
+ResumeOpt = typer.Option(False, "--resume", help="3-D: keep finished cases and go on from where a run stopped.")
 
 
 @cfd_app.command("run")
 @_user_errors
 @numbers(farfield=FARFIELD, procs=PROCS, speed=SPEED, altitude=ALTITUDE, reynolds=Number(0, 1e10, low_open=True),
-         max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS)
+         max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS, plate_thickness=PLATE_MM)
 def run_command(
     scenario: Optional[Path] = ScenarioArg,
     alpha: str = typer.Option("0:12:2", "--alpha", help="Angles [deg]: '0,4,8' or start:stop:step."),
@@ -129,16 +135,29 @@ def run_command(
     tolerance: float = typer.Option(
         1e-3, "--tol", help="Relative spread of CL and CD over the window that counts as converged."),
     window: int = typer.Option(100, "--window", help="Convergence window [iterations]."),
+    dimension: int = DimOpt,
+    plate_thickness: Optional[float] = PlateOpt,
+    plate_edge: str = EdgeOpt,
+    resume: bool = ResumeOpt,
 ) -> None:
     """Run one shape over a list of angles; write OUT/table.csv in the format `[aero] source = "table"` reads."""
     from tailglide.cfd.case import Numerics
     from tailglide.cfd.polar import run_polar
     from tailglide.cfd.run import Convergence
+    from tailglide.cli.cfd3d import check_dimension, run3d
     from tailglide.io.paths import check_output_dir
 
     angles = angle_list(alpha)
-    mesh_level(level)
+    if window > max_iter:
+        raise ScenarioError(f"--window = {window}: allowed: at most --max-iter ({max_iter})")
     rule = Convergence(window=window, tolerance=tolerance, min_iterations=min(200, max_iter), max_iterations=max_iter)
+    if check_dimension(dimension) == 3:
+        if airfoil or reynolds is not None:
+            raise ScenarioError("--single / --reynolds: allowed only with --dimension 2")
+        run3d(scenario=scenario, angles=angles, out=out, level=level, procs=procs, speed=speed, altitude=altitude,
+              plate_thickness=plate_thickness, plate_edge=plate_edge, rule=rule, resume=resume)
+        return
+    mesh_level(level)
     sc, tail = _shape(scenario)
     _require_tools()
     check_output_dir(out, "--out", probe_name="summary.json")
@@ -162,7 +181,8 @@ def run_command(
 
 @cfd_app.command("mesh")
 @_user_errors
-@numbers(farfield=FARFIELD, speed=SPEED, altitude=ALTITUDE, y_plus=Number(0, 1000, low_open=True))
+@numbers(farfield=FARFIELD, speed=SPEED, altitude=ALTITUDE, y_plus=Number(0, 1000, low_open=True),
+         plate_thickness=PLATE_MM)
 def mesh_command(
     scenario: Optional[Path] = ScenarioArg,
     out: Path = typer.Option(Path("results/cfd-mesh"), "--out", "-o", help="Case directory of the mesh."),
@@ -170,14 +190,23 @@ def mesh_command(
     farfield: float = FarOpt,
     speed: Optional[float] = typer.Option(None, "--speed", help="Airspeed [m/s] for the first cell height."),
     altitude: Optional[float] = typer.Option(None, "--altitude", help="Height [m] for the first cell height."),
-    y_plus: float = typer.Option(1.0, "--y-plus", help="Target y+ of the first cell."),
+    y_plus: Optional[float] = typer.Option(None, "--y-plus", help="Target y+ of the first cell (2-D 1, 3-D 50)."),
+    dimension: int = DimOpt,
+    plate_thickness: Optional[float] = PlateOpt,
+    plate_edge: str = EdgeOpt,
 ) -> None:
     """Mesh the shape (gmsh -> OUT/constant/polyMesh) and report checkMesh's verdict (when OpenFOAM is there)."""
     from tailglide.cfd.case import Freestream
     from tailglide.cfd.mesh import MeshSpec
     from tailglide.cfd.polar import build_mesh, shape_elements
+    from tailglide.cli.cfd3d import check_dimension, mesh3d
     from tailglide.io.paths import check_output_dir
 
+    if check_dimension(dimension) == 3:
+        mesh3d(scenario=scenario, out=out, level=level, speed=speed, altitude=altitude,
+               y_plus=50.0 if y_plus is None else y_plus, plate_thickness=plate_thickness, plate_edge=plate_edge)
+        return
+    y_plus = 1.0 if y_plus is None else y_plus
     mesh_level(level)
     sc, tail = _shape(scenario)
     _require_tools(openfoam=False)
@@ -191,7 +220,8 @@ def mesh_command(
 
 @cfd_app.command("mesh-study")
 @_user_errors
-@numbers(alpha=Number(-180.0, 180.0, "deg"), speed=SPEED, altitude=ALTITUDE, farfield=FARFIELD, procs=PROCS)
+@numbers(alpha=Number(-180.0, 180.0, "deg"), speed=SPEED, altitude=ALTITUDE, farfield=FARFIELD, procs=PROCS,
+         max_iter=ITERATIONS, plate_thickness=PLATE_MM)
 def mesh_study_command(
     out: Path = typer.Option(Path("results/cfd-mesh-study"), "--out", "-o", help="Directory of the three polars."),
     alpha: float = typer.Option(8.0, "--alpha", help="Angle of attack [deg]."),
@@ -199,6 +229,16 @@ def mesh_study_command(
     altitude: float = typer.Option(500.0, "--altitude", help="Height [m]."),
     farfield: float = FarOpt,
     procs: int = ProcsOpt,
+    dimension: int = DimOpt,
+    plate_thickness: Optional[float] = PlateOpt,
+    plate_edge: str = EdgeOpt,
+    resume: bool = ResumeOpt,
+    levels: str = typer.Option("coarse,medium,fine", "--levels", help="3-D: the levels to run, in this order."),
+    max_iter: int = typer.Option(3000, "--max-iter", help="3-D: iteration limit per level."),
+    summary: bool = typer.Option(
+        False, "--summary", help="3-D: run nothing; read the finished levels in OUT and write the tables."),
+    data_dir: Optional[Path] = typer.Option(
+        None, "--data-dir", help="3-D with --summary: folder of mesh_levels.csv and mesh_study.csv (default OUT)."),
 ) -> None:
     """Coarse/medium/fine at the paper's check point (L1 = c, L2 = 0), Richardson + GCI, beside its Table 4."""
     from rich.console import Console
@@ -206,8 +246,18 @@ def mesh_study_command(
 
     from tailglide.cfd.case import Numerics
     from tailglide.cfd.study import run_mesh_study
+    from tailglide.cli.cfd3d import check_dimension, study3d
     from tailglide.io.paths import check_output_dir
 
+    if check_dimension(dimension) == 3:
+        from tailglide.cfd.run import Convergence
+
+        if max_iter < 200:
+            raise ScenarioError(f"--max-iter = {max_iter}: allowed for the 3-D study: at least 200")
+        study3d(out=out, alpha=alpha, speed=speed, altitude=altitude, procs=procs, levels=levels,
+                plate_thickness=plate_thickness, plate_edge=plate_edge,
+                rule=Convergence(max_iterations=max_iter), resume=resume, summary=summary, data_dir=data_dir)
+        return
     _require_tools()
     check_output_dir(out, "--out", probe_name="mesh_study.csv")
     study = run_mesh_study(out, alpha_deg=alpha, speed_m_s=speed, altitude_m=altitude, farfield_chords=farfield,

@@ -1,0 +1,190 @@
+"""The 3-D simpleFoam case of the half model: what differs from the 2-D case of
+:mod:`tailglide.cfd.case` (same flow model, schemes, solvers, freestream and far field).
+
+* Frame: x aft, y span, z up; the freestream at alpha is V (cos alpha, 0, sin alpha).
+* Patches: ``farfield`` (freestream conditions as in 2-D), ``symmetry`` (``symmetryPlane``, the
+  mid-span plane) and the walls ``upper``, ``lower``, ``plate``.
+* Walls with wall functions: ``nutkWallFunction``, ``omegaWallFunction``, ``kqRWallFunction``
+  (the first cell in the log layer, y+ ~ 30-100; see :mod:`tailglide.cfd.snappy`).
+* Force coefficients on the **full tail**: the half model carries half the lift and drag of the
+  whole tail (two half sections of span b / 2, one plate), so the reference area is
+  ``Aref = S / 2 = b c / 2``, which makes CL = F_half / (q b c / 2) = F_full / (q b c): the
+  coefficients of the full span b on S = b c, the simulator's convention and the paper's Table 4.
+  ``lRef = c``; the moment about the reference point (mid-span origin), nose-up positive: about
+  +y, ``pitchAxis (0 1 0)`` = liftDir x dragDir. Per element: the same reference values, so the
+  elements add up to the total.
+* Field output for maps: ``surfaces`` cutting planes (mid-span, near the plate, a cross-flow plane
+  behind the tail) and the wall pressure, raw format, at the final write.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from tailglide.cfd.case import (
+    FV_SCHEMES,
+    Freestream,
+    Numerics,
+    _foam_header,
+    _fv_solution,
+    check_words,
+    write_control_dict,
+)
+from tailglide.geometry import DuctedTail
+from tailglide.io import save_text
+
+
+def velocity3d(fs: Freestream) -> tuple[float, float, float]:
+    a = math.radians(fs.alpha_deg)
+    return (fs.speed_m_s * math.cos(a), 0.0, fs.speed_m_s * math.sin(a))
+
+
+def lift_dir3d(fs: Freestream) -> tuple[float, float, float]:
+    a = math.radians(fs.alpha_deg)
+    return (-math.sin(a), 0.0, math.cos(a))
+
+
+def drag_dir3d(fs: Freestream) -> tuple[float, float, float]:
+    a = math.radians(fs.alpha_deg)
+    return (math.cos(a), 0.0, math.sin(a))
+
+
+def _vec(v) -> str:
+    return "(" + " ".join(f"{x:.12g}" for x in v) + ")"
+
+
+def _forces(name: str, patches: list[str], fs: Freestream, extra: str = "", kind: str = "forces") -> str:
+    return f"""    {name}
+    {{
+        type            {kind};
+        libs            ("libforces.so");
+        writeControl    timeStep;
+        writeInterval   1;
+        log             false;
+        patches         ({' '.join(patches)});
+        rho             rhoInf;
+        rhoInf          {fs.density_kg_m3:.10g};
+        CofR            (0 0 0);
+{extra}    }}
+"""
+
+
+def _coeffs(name: str, patches: list[str], fs: Freestream, area_m2: float) -> str:
+    extra = f"""        liftDir         {_vec(lift_dir3d(fs))};
+        dragDir         {_vec(drag_dir3d(fs))};
+        pitchAxis       (0 1 0);
+        magUInf         {fs.speed_m_s:.10g};
+        lRef            {fs.chord_m:.10g};
+        Aref            {area_m2:.10g};
+"""
+    return _forces(name, patches, fs, extra, kind="forceCoeffs")
+
+
+def field_planes(tail: DuctedTail) -> dict[str, tuple[tuple, tuple]]:
+    """Cutting planes (point, normal) [m]: mid-span (just off the symmetry plane), 0.1 c inside
+    the plate, and a cross-flow plane half a chord behind the rearmost trailing edge."""
+    c, b = tail.chord_m, tail.span_m
+    x_te = float(max(tail.leading_edges_m()[:, 0])) + c
+    return {"midspan": ((0.0, 1e-3 * c, 0.0), (0, 1, 0)), "nearplate": ((0.0, 0.5 * b - 0.1 * c, 0.0), (0, 1, 0)),
+            "crossflow": ((x_te + 0.5 * c, 0.0, 0.0), (1, 0, 0))}
+
+
+def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail) -> str:
+    """forceCoeffs per wall and total (on S / 2, see the module docstring), forces, y+, fields."""
+    area = 0.5 * tail.span_m * tail.chord_m
+    text = "".join(_coeffs(f"coeffs_{w}", [w], fs, area) for w in walls)
+    text += _coeffs("coeffs_total", walls, fs, area)
+    text += "".join(_forces(f"forces_{w}", [w], fs) for w in walls)
+    planes = "".join(f"""            {name}
+            {{
+                type            cuttingPlane;
+                planeType       pointAndNormal;
+                pointAndNormalDict {{ point {_vec(p)}; normal {_vec(n)}; }}
+                interpolate     false;
+            }}
+""" for name, (p, n) in field_planes(tail).items())
+    text += f"""    yPlus
+    {{
+        type            yPlus;
+        libs            ("libfieldFunctionObjects.so");
+        writeControl    writeTime;
+        log             false;
+    }}
+    surfaces
+    {{
+        type            surfaces;
+        libs            ("libsampling.so");
+        writeControl    writeTime;
+        surfaceFormat   raw;
+        fields          (p U);
+        interpolationScheme cellPoint;
+        surfaces
+        {{
+{planes}            walls
+            {{
+                type            patch;
+                patches         ({' '.join(walls)});
+                interpolate     false;
+            }}
+        }}
+    }}
+"""
+    return text
+
+
+def write_case3d(case_dir: str | Path, walls: list[str], fs: Freestream, tail: DuctedTail, *,
+                 numerics: Numerics = Numerics()) -> Path:
+    """Write ``0/``, ``constant/`` (not the mesh) and ``system/`` of the half-model case."""
+    case = Path(case_dir)
+    check_words("walls", walls)
+    for sub in ("0", "constant", "system"):
+        (case / sub).mkdir(parents=True, exist_ok=True)
+    write_control_dict(case, numerics.max_iterations, function_objects3d(walls, fs, tail))
+    _write_fields3d(case, walls, fs)
+    save_text(case / "constant" / "transportProperties",
+              _foam_header("dictionary", "transportProperties", "constant")
+              + f"transportModel  Newtonian;\nnu              {fs.kinematic_viscosity_m2_s:.10g};\n")
+    save_text(case / "constant" / "turbulenceProperties",
+              _foam_header("dictionary", "turbulenceProperties", "constant")
+              + "simulationType  RAS;\n\nRAS\n{\n    RASModel        kOmegaSST;\n    turbulence      on;\n"
+              "    printCoeffs     on;\n}\n")
+    save_text(case / "system" / "fvSchemes", _foam_header("dictionary", "fvSchemes", "system") + FV_SCHEMES)
+    save_text(case / "system" / "fvSolution", _foam_header("dictionary", "fvSolution", "system")
+              + _fv_solution(numerics))
+    n = max(1, numerics.n_procs)
+    save_text(case / "system" / "decomposeParDict", _foam_header("dictionary", "decomposeParDict", "system")
+              + f"numberOfSubdomains {n};\nmethod          hierarchical;\n\n"
+              f"coeffs\n{{\n    n               ({n} 1 1);\n    order           xyz;\n}}\n")  # Debian: no scotch
+    return case
+
+
+def _write_fields3d(case: Path, walls: list[str], fs: Freestream) -> None:
+    k, omega = fs.k_m2_s2, fs.omega_1_s
+    nut = fs.viscosity_ratio * fs.kinematic_viscosity_m2_s
+
+    def field(name: str, cls: str, dims: str, internal: str, wall_bc: str, far_bc: str) -> None:
+        walls_text = "".join(f"    {w}\n    {{\n{wall_bc}    }}\n" for w in walls)
+        text = (_foam_header(cls, name, "0") + f"dimensions      {dims};\n\ninternalField   uniform {internal};\n\n"
+                f"boundaryField\n{{\n{walls_text}    farfield\n    {{\n{far_bc}    }}\n"
+                "    symmetry\n    {\n        type            symmetryPlane;\n    }\n}\n")
+        save_text(case / "0" / name, text)
+
+    u = _vec(velocity3d(fs))
+    field("U", "volVectorField", "[0 1 -1 0 0 0 0]", u, "        type            noSlip;\n",
+          f"        type            freestreamVelocity;\n        freestreamValue uniform {u};\n"
+          f"        value           uniform {u};\n")
+    field("p", "volScalarField", "[0 2 -2 0 0 0 0]", "0", "        type            zeroGradient;\n",
+          "        type            freestreamPressure;\n        freestreamValue uniform 0;\n"
+          "        value           uniform 0;\n")
+    field("k", "volScalarField", "[0 2 -2 0 0 0 0]", f"{k:.10g}",
+          f"        type            kqRWallFunction;\n        value           uniform {k:.10g};\n",
+          f"        type            inletOutlet;\n        inletValue      uniform {k:.10g};\n"
+          f"        value           uniform {k:.10g};\n")
+    field("omega", "volScalarField", "[0 0 -1 0 0 0 0]", f"{omega:.10g}",
+          f"        type            omegaWallFunction;\n        value           uniform {omega:.10g};\n",
+          f"        type            inletOutlet;\n        inletValue      uniform {omega:.10g};\n"
+          f"        value           uniform {omega:.10g};\n")
+    field("nut", "volScalarField", "[0 2 -1 0 0 0 0]", f"{nut:.10g}",
+          "        type            nutkWallFunction;\n        value           uniform 0;\n",
+          "        type            calculated;\n        value           uniform 0;\n")
