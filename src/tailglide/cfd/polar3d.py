@@ -37,6 +37,13 @@ from tailglide.io import save_text
 WRITE_EVERY = 100
 
 
+def write_interval(max_iterations: int) -> int:
+    """The largest divisor of ``max_iterations`` up to :data:`WRITE_EVERY`: fields are written
+    periodically and at the iteration limit itself, so a stopped case can always go on."""
+    n = int(max_iterations)
+    return next(d for d in range(min(WRITE_EVERY, n), 0, -1) if n % d == 0)
+
+
 def _reusable_mesh(mesh_dir: Path, spec: SnappySpec, plate: Plate) -> Mesh3DReport | None:
     try:
         report = load_report(mesh_dir)
@@ -72,6 +79,13 @@ def run_case3d(case_dir: str | Path, mesh: Mesh3DReport, fs: Freestream, tail: D
         if old is not None and old.ok:
             return old
     go_on = resume and latest_iteration(case) > 0
+    before_s = 0.0  # solver time of the earlier runs of a resumed case
+    if go_on and done.is_file():
+        try:
+            before_s = float(CaseResult.from_json(done).wall_time_s)
+        except (ValueError, TypeError):
+            before_s = 0.0
+        before_s = before_s if before_s == before_s else 0.0
     if not go_on:
         if case.exists():
             shutil.rmtree(case)
@@ -79,9 +93,9 @@ def run_case3d(case_dir: str | Path, mesh: Mesh3DReport, fs: Freestream, tail: D
         write_case3d(case, mesh.walls, fs, tail,
                      numerics=Numerics(**{**asdict(numerics), "max_iterations": rule.max_iterations}))
     poll = None if on_poll is None else (lambda it, h, v, e: on_poll(it, {**h, "case_dir": str(case)}, v, e))
-    run = run_solver(case, rule, n_procs=numerics.n_procs, resume=go_on, write_every=WRITE_EVERY, on_poll=poll,
-                     timeout_s=timeout_s)
-    result = CaseResult(fs.alpha_deg, run.status, run.message, run.iterations, wall_time_s=run.wall_time_s,
+    run = run_solver(case, rule, n_procs=numerics.n_procs, resume=go_on,
+                     write_every=write_interval(rule.max_iterations), on_poll=poll, timeout_s=timeout_s)
+    result = CaseResult(fs.alpha_deg, run.status, run.message, run.iterations, wall_time_s=before_s + run.wall_time_s,
                         reynolds=fs.reynolds, case_dir=str(case), bounded=run.bounded)
     if run.status == CONVERGED:
         names = {"total": "coeffs_total", **{w: f"coeffs_{w}" for w in mesh.walls}}

@@ -46,7 +46,7 @@ from tailglide.geometry import DuctedTail
 from tailglide.io import save_text
 
 #: Background cell size per level [chords] (refinement ratio 1.5 between levels).
-LEVELS = {"smoke": 0.9, "coarse": 0.6, "medium": 0.6 / 1.5, "fine": 0.6 / 1.5**2}
+LEVELS = {"smoke": 0.9, "coarse": 0.5, "medium": 0.5 / 1.5, "fine": 0.5 / 1.5**2}
 DOMAIN_C = ((-5.0, 10.0), (0.0, 4.0), (-4.0, 4.0))
 SURFACE_LEVEL, FEATURE_LEVEL = 4, 4
 WALLS = REGIONS

@@ -141,7 +141,7 @@ def _print_study(result: dict, title: str) -> None:
     from tailglide.cfd.study import COLUMNS
     from tailglide.cfd.study3d import LEVEL_COLUMNS
 
-    console = Console(width=max(140, Console().width))
+    console = Console(width=max(240, Console().width))
     levels = Table(title="3-D mesh levels")
     for col in LEVEL_COLUMNS:
         levels.add_column(col, justify="right")

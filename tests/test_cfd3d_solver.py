@@ -1,0 +1,74 @@
+"""The 3-D smoke case through the real CLI (marker ``cfd``, opt-in: ``python -m pytest -m cfd``).
+
+``tailglide cfd run --dimension 3 --level smoke`` on the baseline duct at 8 deg: gmsh solid ->
+STL -> blockMesh -> surfaceFeatureExtract -> snappyHexMesh (castellation, snapping, layers) ->
+checkMesh -> decomposePar -> ``mpirun -np 2 simpleFoam -parallel`` for a few dozen iterations ->
+force files per element parsed -> table and points written. A few dozen iterations do not
+converge, so the point is reported "not converged" (exit code 1) and left out of table.csv, as
+the 2-D rule says; the test checks the chain, the per-element forces adding up to the total, the
+mesh report (cells, checkMesh verdict, layers) and then resumes the stopped case to go on from its
+last written iteration.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cfd_support import _cfd_gate  # noqa: F401  (autouse gate)
+from tailglide.cli.app import app
+
+pytestmark = pytest.mark.cfd
+
+
+def _procs() -> int:
+    import os
+
+    return 2 if (os.cpu_count() or 1) >= 2 else 1
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke3d") / "run"
+    args = ["cfd", "run", "--dimension", "3", "--level", "smoke", "--alpha", "8", "--max-iter", "40", "--window", "20",
+            "--procs", str(_procs()), "--out", str(out)]
+    result = CliRunner().invoke(app, args)
+    return out, result, args
+
+
+def test_smoke_chain_writes_mesh_forces_and_tables(smoke):
+    from tailglide.cfd.results import read_coefficients
+
+    out, result, _ = smoke
+    assert result.exit_code == 1, result.output  # 40 iterations: not converged, reported, not tabled
+    mesh = json.loads((out / "mesh" / "mesh.json").read_text())
+    assert mesh["quality"]["ok"] and 1000 < mesh["quality"]["cells"] < 60_000
+    assert set(mesh["walls"]) == {"upper", "lower", "plate"}
+    case = out / "alpha_+08.00"
+    total = read_coefficients(case, "coeffs_total")
+    assert total is not None and total["iteration"][-1] == 40
+    parts = [read_coefficients(case, f"coeffs_{w}") for w in ("upper", "lower", "plate")]
+    for key in ("Cl", "Cd"):
+        assert np.allclose(sum(p[key] for p in parts), total[key], rtol=1e-6, atol=1e-9)
+    assert total["Cl"][-1] > 0.1 and 0 < total["Cd"][-1] < 1.0  # lift up, drag aft at 8 deg
+    table = (out / "table.csv").read_text()
+    assert "3-D RANS" in table and "left out: alpha_deg = 8" in table and "on S = b c" in table
+    points = (out / "points.csv").read_text().splitlines()
+    assert points[0].startswith("alpha_deg,status") and "not converged" in points[1]
+    assert "not converged" in result.output or "not converged" in (result.stderr if result.stderr_bytes else "")
+
+
+def test_smoke_resumes_from_its_last_iteration(smoke):
+    from tailglide.cfd.results import read_coefficients
+
+    out, _, args = smoke
+    more = [a if a != "40" else "60" for a in args] + ["--resume"]
+    result = CliRunner().invoke(app, more)
+    assert result.exit_code == 1, result.output
+    hist = read_coefficients(out / "alpha_+08.00", "coeffs_total")
+    it = hist["iteration"]
+    assert it[0] == 1 and it[-1] == 60 and np.all(np.diff(it) == 1)  # one history across the two runs
+    assert (out / "alpha_+08.00" / "log.simpleFoam.1").is_file()
