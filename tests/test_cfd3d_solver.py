@@ -72,3 +72,29 @@ def test_smoke_resumes_from_its_last_iteration(smoke):
     it = hist["iteration"]
     assert it[0] == 1 and it[-1] == 60 and np.all(np.diff(it) == 1)  # one history across the two runs
     assert (out / "alpha_+08.00" / "log.simpleFoam.1").is_file()
+
+
+def test_3d_case_through_the_dask_campaign(tmp_path):
+    """One 3-D smoke case as a campaign on a Dask LocalCluster (the 2-D machinery, the 3-D runner):
+    meshed per shape, run on the worker with MPI ranks, recorded, and in samples.nc when converged
+    (a loose tolerance: 10 % over 10 iterations, enough to judge a few dozen iterations)."""
+    import warnings
+
+    from distributed import Client, LocalCluster
+
+    from tailglide.cfd.campaign import Settings, run_campaign
+    from tailglide.cfd.campaign3d import OpenFoam3DRunner
+    from tailglide.cfd.campaign_data import grid_design
+
+    design = grid_design([(1.0, 0.0)], [8.0], [60.0], 500.0)
+    settings = Settings(level="coarse", max_iterations=40, window=10, tolerance=0.1, procs=_procs())
+    with warnings.catch_warnings(action="ignore", category=UserWarning):
+        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    records = []
+    with cluster, Client(cluster) as client:
+        ds = run_campaign(tmp_path, design, settings=settings, runner=OpenFoam3DRunner(level="smoke"),
+                          scheduler=client, on_case=records.append)
+    assert [r["status"] for r in records] == ["converged"]
+    assert ds.sizes["sample"] == 1 and 0.1 < float(ds["CL"].values[0]) < 1.5
+    mesh = next(tmp_path.glob("**/mesh/mesh.json"))
+    assert '"level": "smoke"' in mesh.read_text()

@@ -69,3 +69,29 @@ def cell_centres(case_dir: str | Path, time_dir: Path) -> np.ndarray:
         foam.run_tool(["postProcess", "-func", "writeCellCentres", "-time", time_dir.name], Path(case_dir),
                       "log.writeCellCentres", timeout_s=600)
     return read_internal_field(path)
+
+
+def read_surface_raw(case_dir: str | Path, field: str, surface: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(points (n, 3) [m], values (n,) or (n, 3))`` of a ``surfaces`` function object's raw
+    output ``postProcessing/surfaces/<latest time>/<field>_<surface>.raw`` (face centres)."""
+    root = Path(case_dir) / "postProcessing" / "surfaces"
+    times = sorted((float(p.name), p) for p in root.iterdir() if p.is_dir() and _is_float(p.name)) \
+        if root.is_dir() else []
+    for _, tdir in reversed(times):
+        path = tdir / f"{field}_{surface}.raw"
+        if path.is_file():
+            data = np.loadtxt(path, comments="#", ndmin=2)
+            if data.shape[1] not in (4, 6):
+                raise AeroDataError(f"{path}: {data.shape[1]} columns; allowed: x y z and 1 or 3 values")
+            values = data[:, 3] if data.shape[1] == 4 else data[:, 3:6]
+            return data[:, :3], values
+    raise AeroDataError(f"{case_dir}: no {field}_{surface}.raw under postProcessing/surfaces (the 3-D cases write "
+                        "it at their last iteration)")
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -284,7 +284,7 @@ def fields_command(
     window: str = typer.Option(
         "-1,2,-1.2,1.2", "--window", help="x_min,x_max,z_min,z_max [chords] about the reference point."),
 ) -> None:
-    """Velocity-magnitude maps (PNG) of finished cases: POLAR_DIR/alpha_*/velocity.png."""
+    """Velocity-magnitude maps (PNG) of finished cases: POLAR_DIR/alpha_*/velocity.png (3-D: fields3d.png)."""
     import json
 
     from tailglide.cfd.polar import contours_from_summary
@@ -301,6 +301,11 @@ def fields_command(
                             "of `tailglide cfd run`")
     try:
         summary = json.loads(path.read_text())
+        if summary.get("dimension") == 3:
+            from tailglide.cli.cfd3d import fields3d
+
+            fields3d(summary, wanted)
+            return
         contours = contours_from_summary(summary)
         points, chord = list(summary["points"]), float(summary["freestream"]["chord_m"])
     except (ValueError, KeyError, TypeError) as exc:

@@ -199,3 +199,24 @@ def study3d(*, out: Path, alpha: float, speed: float, altitude: float, procs: in
         raise typer.Exit(code=130) from None
     _print_study(result, title)
     typer.echo(f"wrote {out / 'mesh_levels.csv'}" + (f", {out / 'mesh_study.csv'}" if result["rows"] else ""))
+
+
+def fields3d(summary: dict, wanted) -> None:
+    """``tailglide cfd fields`` of a 3-D polar: POLAR_DIR/alpha_*/fields3d.png per converged point."""
+    from tailglide.geometry import DuctedTail
+    from tailglide.plots.cfd3d import fields_figure
+
+    tail = DuctedTail(**summary["geometry"]["tail"])
+    speed = float(summary["freestream"]["speed_m_s"])
+    done = 0
+    for point in summary["points"]:
+        if point["status"] != "converged" or (wanted is not None and round(point["alpha_deg"], 6) not in wanted):
+            continue
+        case = Path(point["case_dir"])
+        png = fields_figure(case, case / "fields3d.png", tail, speed_m_s=speed, alpha_deg=float(point["alpha_deg"]),
+                            title=f"3-D RANS, alpha = {point['alpha_deg']:g} deg, L1 = {tail.gap_chords:.3g} c, "
+                                  f"L2 = {tail.stagger_chords:.3g} c, Re = {point['reynolds']:.3g}")
+        typer.echo(f"wrote {png}")
+        done += 1
+    if done == 0:
+        raise ValueError("no converged 3-D case matches --alpha")

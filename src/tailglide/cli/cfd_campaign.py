@@ -62,8 +62,9 @@ def campaign_command(
         1, "--workers", help="LocalCluster workers (cases at once), each with --procs MPI ranks."),
     resume: bool = typer.Option(
         False, "--resume", help="Continue the campaign in --out: run only the cases without a record."),
+    dimension: int = _cfd.DimOpt,
 ) -> None:
-    """A design of experiments over (L1, L2, alpha, V) as independent 2-D RANS cases on Dask; resumable.
+    """A design of experiments over (L1, L2, alpha, V) as independent 2-D (or 3-D) RANS cases on Dask; resumable.
 
     Writes OUT/samples.nc (the converged cases, in the samples format KrigingSurrogate.fit and
     `tailglide cfd mfk` read) and OUT/cases.csv (every case, its status and times)."""
@@ -78,6 +79,13 @@ def campaign_command(
     if len(chosen) != 1:
         raise CampaignError(f"design: {' and '.join(chosen) or 'none given'}; "
                             "allowed: exactly one of --shapes, --lhs, --full-grid")
+    from tailglide.cli.cfd3d import check_dimension
+
+    runner = None
+    if check_dimension(dimension) == 3:
+        from tailglide.cfd.campaign3d import OpenFoam3DRunner
+
+        runner = OpenFoam3DRunner()
     settings = Settings(level=level, farfield_chords=farfield, max_iterations=max_iter, tolerance=tolerance,
                         window=window, procs=procs)
     if shapes is not None:
@@ -119,8 +127,8 @@ def campaign_command(
 
     try:
         with ctrl_c_cancels() as cancelled, progress_bar("CFD cases") as progress:
-            ds = run_campaign(out, design, settings=settings, scheduler=scheduler, workers=workers, resume=resume,
-                              progress=progress, cancelled=cancelled, on_case=on_case)
+            ds = run_campaign(out, design, settings=settings, runner=runner, scheduler=scheduler, workers=workers,
+                              resume=resume, progress=progress, cancelled=cancelled, on_case=on_case)
     except (KeyboardInterrupt, Cancelled):
         typer.echo(f"interrupted: finished cases are kept in {out / 'records'}; run again with --resume", err=True)
         raise typer.Exit(code=130) from None
