@@ -51,8 +51,8 @@ def fields_figure(case_dir: str | Path, out_png: str | Path, tail, *, speed_m_s:
     c, span_m = tail.chord_m, tail.span_m
     bodies = list(tail.element_coordinates_m(100))
     fig, axs = plt.subplots(2, 2, figsize=(11, 8.5))
-    for ax, name, label in ((axs[0, 0], "midspan", "|U| at mid-span (y = 0)"),
-                            (axs[0, 1], "nearplate", f"|U| near the plate (y = b/2 - 0.1 c = {0.5 * span_m - 0.1 * c:.3g} m)")):
+    near = f"|U| near the plate (y = b/2 - 0.1 c = {0.5 * span_m - 0.1 * c:.3g} m)"
+    for ax, name, label in ((axs[0, 0], "midspan", "|U| at mid-span (y = 0)"), (axs[0, 1], "nearplate", near)):
         xyz, u = read_surface_raw(case_dir, "U", name)
         art, _ = _speed_map(ax, xyz, u, (0, 2), (-1.0, 2.5, -1.2, 1.2), c, label, bodies)
         ax.set_xlabel("x / c (aft)")
