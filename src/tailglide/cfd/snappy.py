@@ -13,11 +13,15 @@ x in [-5 c, 10 c], y in [0, 5 c], z in [-5 c, 5 c]; y = 0 is the ``symmetry`` pa
 five faces are one ``farfield`` patch (freestream conditions as in 2-D).
 
 Levels: every length of the mesh is the background cell size h0 divided by a power of two, so
-one refinement ratio between levels (``LEVELS``: h0 / c = 0.4 x 1.5^-k) keeps every refinement
-level, box and layer count the same and scales all in-mesh sizes by 1.5 (cells by ~3.4):
+one refinement ratio between levels (``LEVELS``: h0 / c = 0.5 x 1.3^-k) keeps every refinement
+level, box and layer count the same and scales all in-mesh sizes by 1.3 (cells by ~2.2). 1.3 is
+the smallest ratio Celik et al. (2008) accept for a GCI; it was chosen over 1.5 (cells x 3.4)
+from the measured cost: 1.6 s per iteration for the 26k-cell coarse mesh with ``-np 2`` on the
+shared 2-core machine, so that coarse + medium + fine (about 26k / 57k / 125k cells) finish in
+about an hour and a half.
 
-* surfaces (upper, lower, plate) at refinement level 4 (h0 / 16: 5 mm on the coarse level);
-* the plate's feature edges (its rim, the section-plate junctions) at level 5;
+* surfaces (upper, lower, plate) at refinement level 4 (h0 / 16: 6.25 mm on the coarse level);
+* the feature edges (the plate's rim, the section-plate junctions, trailing edges) at level 4;
 * a box around the tail (0.5 c out) at level 2, the wake box (to 4 c behind) at level 2, a
   tip/plate-vortex box around the plate's wake at level 3.
 
@@ -45,8 +49,8 @@ from tailglide.errors import AeroDataError
 from tailglide.geometry import DuctedTail
 from tailglide.io import save_text
 
-#: Background cell size per level [chords] (refinement ratio 1.5 between levels).
-LEVELS = {"smoke": 0.9, "coarse": 0.5, "medium": 0.5 / 1.5, "fine": 0.5 / 1.5**2}
+#: Background cell size per level [chords] (refinement ratio 1.3 between coarse, medium, fine).
+LEVELS = {"smoke": 0.9, "coarse": 0.5, "medium": 0.5 / 1.3, "fine": 0.5 / 1.3**2}
 DOMAIN_C = ((-5.0, 10.0), (0.0, 4.0), (-4.0, 4.0))
 SURFACE_LEVEL, FEATURE_LEVEL = 4, 4
 WALLS = REGIONS
