@@ -22,8 +22,8 @@ about an hour and a half.
 
 * surfaces (upper, lower, plate) at refinement level 4 (h0 / 16: 6.25 mm on the coarse level);
 * the feature edges (the plate's rim, the section-plate junctions, trailing edges) at level 4;
-* a box around the tail (0.5 c out) at level 2, the wake box (to 4 c behind) at level 2, a
-  tip/plate-vortex box around the plate's wake at level 3.
+* a box around the tail (0.5 c out) at level 2, the wake box (to 4 c behind) at level 1, a
+  tip/plate-vortex box around the plate and its wake (to 1.5 c behind) at level 2.
 
 Wall treatment: wall functions (``nutkWallFunction``, ``omegaWallFunction``, ``kqRWallFunction``),
 first cell height for y+ ~ ``y_plus`` (default 50) from the flat-plate estimate of
