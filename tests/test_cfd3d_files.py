@@ -116,3 +116,92 @@ def test_gci_in_3d_uses_the_cube_root():
     assert res.extrapolated == pytest.approx(1.0, abs=1e-5)
     with pytest.raises(ValueError, match="dimension"):
         grid_convergence(1, 1, 1, 3, 2, 1, dimension=4)
+
+
+# -- dictionaries and logs ------------------------------------------------------------------------
+LAYER_LOG = """Doing final balancing
+patch faces    layers   overall thickness
+                        [m]       [%]
+----- -----    ------   ---       ---
+upper 1056     1.81     0.00131   55.9
+lower 1056     1.81     0.00131   55.9
+plate 2262     0        0         0
+
+Layer mesh : cells:25840  faces:84742  points:33222
+"""
+
+
+def test_layer_table_is_read_per_wall():
+    from tailglide.cfd.snappy import parse_layers
+
+    got = parse_layers(LAYER_LOG)
+    assert got["upper"] == {"faces": 1056, "layers": 1.81, "thickness_m": 0.00131, "coverage_pct": 55.9}
+    assert got["plate"]["coverage_pct"] == 0.0 and set(got) == {"upper", "lower", "plate"}
+
+
+def test_mesh_dictionaries_place_the_box_and_the_point_outside_the_body():
+    from tailglide.cfd.snappy import DOMAIN_C, LEVELS, SnappySpec, block_mesh_dict, domain_m, snappy_dict
+
+    tail = DuctedTail()
+    plate = g3.default_plate(tail)
+    spec = SnappySpec(reynolds=8e5, level="medium")
+    h0 = spec.background_m(tail.chord_m)
+    assert LEVELS["coarse"] / LEVELS["medium"] == pytest.approx(LEVELS["medium"] / LEVELS["fine"])
+    box = domain_m(tail.chord_m, h0)
+    for (lo, hi), (lo_c, hi_c) in zip(box, DOMAIN_C):
+        n = (hi - lo) / h0
+        assert n == pytest.approx(round(n)) and lo == pytest.approx(lo_c * tail.chord_m)
+        assert abs(hi - hi_c * tail.chord_m) <= 0.5 * h0
+    text = snappy_dict(tail, plate, spec)
+    loc = [float(v) for v in text.split("locationInMesh (")[1].split(")")[0].split()]
+    assert box[0][0] < loc[0] < -tail.chord_m and 0 < loc[1] < box[1][1] and 0.5 * tail.gap_m < loc[2] < box[2][1]
+    for name in g3.REGIONS:
+        assert f"{name} {{ name {name}; }}" in text and f"{name} {{ nSurfaceLayers 3; }}" in text
+    assert "symmetry { type symmetryPlane; faces ( (0 1 5 4) ); }" in block_mesh_dict(tail.chord_m, h0)
+
+
+def test_case3d_reference_values_give_full_span_coefficients():
+    from tailglide.cfd.case import Freestream
+    from tailglide.cfd.case3d import drag_dir3d, function_objects3d, lift_dir3d, velocity3d
+
+    tail = DuctedTail()
+    fs = Freestream.from_flight(60.0, 500.0, 8.0, tail.chord_m)
+    lift, drag, u = np.array(lift_dir3d(fs)), np.array(drag_dir3d(fs)), np.array(velocity3d(fs))
+    assert np.dot(lift, drag) == pytest.approx(0, abs=1e-15) and np.allclose(u / 60.0, drag)
+    assert np.allclose(np.cross(lift, drag), [0, 1, 0])  # pitchAxis (0 1 0): nose-up positive
+    text = function_objects3d(["upper", "lower", "plate"], fs, tail)
+    # half model: A_ref = S / 2, so C = F_half / (q S / 2) = F_full / (q S)
+    assert text.count(f"Aref            {0.5 * tail.span_m * tail.chord_m:.10g};") == 4
+    assert "pitchAxis       (0 1 0);" in text and "cuttingPlane" in text
+
+
+def test_write_interval_divides_the_iteration_limit():
+    from tailglide.cfd.polar3d import write_interval
+
+    assert [write_interval(n) for n in (1500, 3000, 40, 60, 250, 97)] == [100, 100, 40, 60, 50, 97]
+
+
+def test_resumed_force_histories_are_read_as_one(tmp_path):
+    from tailglide.cfd.results import read_coefficients
+
+    head = "# Time Cd Cs Cl CmRoll CmPitch CmYaw Cd(f) Cd(r) Cs(f) Cs(r) Cl(f) Cl(r)\n"
+    for start, its in (("0", range(1, 106)), ("100", range(101, 151))):
+        d = tmp_path / "postProcessing" / "coeffs_total" / start
+        d.mkdir(parents=True)
+        rows = "".join(f"{i} {0.1 + (start == '100') * 1e-3} 0 0.5 0 0.01 0 0 0 0 0 0 0\n" for i in its)
+        (d / "coefficient.dat").write_text(head + rows)
+    h = read_coefficients(tmp_path, "coeffs_total")
+    assert np.array_equal(h["iteration"], np.arange(1, 151))
+    assert np.all(h["Cd"][100:] == 0.101) and np.all(h["Cd"][:100] == 0.1)  # the restart replaces 101..105
+
+
+def test_last_residuals_reads_the_last_complete_iteration(tmp_path):
+    from tailglide.cfd.results import last_residuals
+
+    log = tmp_path / "log.simpleFoam"
+    block = ("Time = {n}\n\nsmoothSolver:  Solving for Ux, Initial residual = {r}, Final residual = 1e-9, "
+             "No Iterations 3\nGAMG:  Solving for p, Initial residual = {q}, Final residual = 1e-9, No Iterations 9\n"
+             "GAMG:  Solving for p, Initial residual = 0.5, Final residual = 1e-9, No Iterations 2\n")
+    log.write_text(block.format(n=1, r=0.1, q=0.2) + block.format(n=2, r=0.01, q=0.02) + "Time = 3\n\nsmooth")
+    assert last_residuals(log) == {"Ux": 0.01, "p": 0.02}
+    assert last_residuals(tmp_path / "missing") == {}

@@ -4,7 +4,8 @@
 ``out/fine``; resumable); :func:`summarize_study3d` reads the finished levels back and writes
 the tables: ``mesh_study.csv`` (the rows of :func:`tailglide.cfd.study.mesh_study_table`, GCI with
 h = N^(-1/3)) and ``mesh_levels.csv`` (cells, checkMesh verdict, layer coverage, y+, iterations,
-seconds per iteration, wall time per level). The summary runs on whatever levels are finished; the
+seconds per iteration, wall time per level), and ``mesh_study_gci.json`` (both, with the
+Richardson/GCI numbers of CL and CD). The summary runs on whatever levels are finished; the
 GCI rows need all three converged.
 """
 
@@ -99,6 +100,11 @@ def summarize_study3d(out_dir, *, levels=STUDY_LEVELS, data_dir=None) -> dict:
         table, gci = mesh_study_table({k: (done[k]["CL"], done[k]["CD"]) for k in STUDY_LEVELS},
                                       {k: done[k]["cells"] for k in STUDY_LEVELS}, dimension=3)
         save_text(dest / "mesh_study.csv", "\n".join([",".join(COLUMNS)] + [",".join(r) for r in table]) + "\n")
+        from dataclasses import asdict
+
+        data = {"dimension": 3, "paper_table_4": PAPER_TABLE_4, "levels": rows,
+                "gci": {k: asdict(v) for k, v in gci.items()}}
+        save_text(dest / "mesh_study_gci.json", json.dumps(data, indent=2, default=float) + "\n")
         result["rows"], result["gci"] = table, gci
     return result
 

@@ -1,0 +1,88 @@
+"""``tailglide cfd ... --dimension 3``: bad input gets one ``error:`` line and exit code 2 before
+anything is written (no OpenFOAM needed: the checks come before the tools), and the study's
+``--summary`` reads finished levels back into the shipped tables."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from tailglide.cli.app import app
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--plate-thickness", "300"], "plate thickness = 300 mm: allowed: > 0 and below the sections' clearance"),
+    (["--plate-thickness", "0"], "--plate-thickness"),
+    (["--plate-edge", "bevel"], "plate edge = 'bevel': allowed: round, square"),
+    (["--alpha", "0,25"], "25 deg: allowed for a steady 3-D RANS: -20 to 20 deg"),
+    (["--level", "rough"], "--level = 'rough': allowed for --dimension 3: smoke, coarse, medium, fine"),
+    (["--single", "0012"], "allowed only with --dimension 2"),
+])
+def test_run_refuses_bad_input_before_writing(tmp_path, extra, words):
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["cfd", "run", "--dimension", "3", "--out", str(out), *extra])
+    assert result.exit_code == 2, result.output
+    assert words in result.output and result.output.count("error:") == 1
+    assert not out.exists()
+
+
+def test_dimension_must_be_2_or_3(tmp_path):
+    result = runner.invoke(app, ["cfd", "mesh", "--dimension", "4", "--out", str(tmp_path / "m")])
+    assert result.exit_code == 2 and "--dimension = 4: allowed: 2 or 3" in result.output
+    assert not (tmp_path / "m").exists()
+
+
+def test_study_refuses_an_unknown_level(tmp_path):
+    out = tmp_path / "study"
+    result = runner.invoke(app, ["cfd", "mesh-study", "--dimension", "3", "--levels", "coarse,huge", "--out", str(out)])
+    assert result.exit_code == 2 and "--level = 'huge'" in result.output and not out.exists()
+
+
+def _level(out, level, cells, cl, cd, status="converged"):
+    point = {"alpha_deg": 8.0, "status": status, "message": "", "iterations": 300, "CL": cl, "CD": cd, "Cm": 0.03,
+             "elements": {"upper": {"CL": 0.3 * cl, "CD": 0.3 * cd, "Cm": 0.0},
+                          "lower": {"CL": 0.7 * cl, "CD": 0.5 * cd, "Cm": 0.0},
+                          "plate": {"CL": 0.0, "CD": 0.2 * cd, "Cm": 0.0}},
+             "y_plus": {"upper": {"min": 1.0, "max": 300.0, "mean": 60.0}}, "wall_time_s": 150.0}
+    mesh = {"quality": {"ok": True, "cells": cells, "max_non_orthogonality_deg": 61.0},
+            "layers": {"upper": {"coverage_pct": 56.0}}, "mesh_time_s": 50.0}
+    (out / level).mkdir(parents=True)
+    (out / level / "summary.json").write_text(json.dumps({"mesh": mesh, "points": [point]}))
+
+
+def test_summary_writes_levels_and_gci_tables(tmp_path):
+    from tailglide.cfd.study import grid_convergence
+
+    out, data = tmp_path / "study", tmp_path / "data"
+    # CL = 0.5 + 40 h^2 with h = N^(-1/3): second order, extrapolated 0.5
+    values = {lvl: (n, 0.5 + 40 * n ** (-2 / 3)) for lvl, n in (("coarse", 26000), ("medium", 57000), ("fine", 125000))}
+    _level(out, "coarse", values["coarse"][0], values["coarse"][1], 0.134)
+    result = runner.invoke(app, ["cfd", "mesh-study", "--dimension", "3", "--out", str(out), "--summary",
+                                 "--data-dir", str(data)])
+    assert result.exit_code == 0, result.output
+    assert (data / "mesh_levels.csv").is_file() and not (data / "mesh_study.csv").exists()
+    assert "needs all three levels converged" in result.output
+    for lvl in ("medium", "fine"):
+        _level(out, lvl, values[lvl][0], values[lvl][1], 0.130)
+    result = runner.invoke(app, ["cfd", "mesh-study", "--dimension", "3", "--out", str(out), "--summary",
+                                 "--data-dir", str(data)])
+    assert result.exit_code == 0, result.output
+    rows = (data / "mesh_study.csv").read_text().splitlines()
+    assert rows[0] == "mesh,cells,CL,CD,paper CL,paper CD" and rows[1].startswith("coarse,26000,")
+    ref = grid_convergence(values["fine"][1], values["medium"][1], values["coarse"][1], 125000, 57000, 26000,
+                           dimension=3)
+    assert ref.order == pytest.approx(2.0, rel=1e-6) and ref.extrapolated == pytest.approx(0.5, abs=1e-9)
+    assert f"extrapolated,,{ref.extrapolated:.4f}" in rows[4]
+    gci = json.loads((data / "mesh_study_gci.json").read_text())
+    assert gci["gci"]["CL"]["order"] == pytest.approx(2.0, rel=1e-6)
+    levels = (data / "mesh_levels.csv").read_text().splitlines()
+    assert len(levels) == 4 and ",OK," in levels[1] and ",0.5," in levels[1]  # 150 s / 300 iterations
+
+
+def test_summary_without_levels_is_an_error(tmp_path):
+    result = runner.invoke(app, ["cfd", "mesh-study", "--dimension", "3", "--out", str(tmp_path), "--summary"])
+    assert result.exit_code == 2 and "no finished level" in result.output
