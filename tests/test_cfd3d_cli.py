@@ -86,3 +86,19 @@ def test_summary_writes_levels_and_gci_tables(tmp_path):
 def test_summary_without_levels_is_an_error(tmp_path):
     result = runner.invoke(app, ["cfd", "mesh-study", "--dimension", "3", "--out", str(tmp_path), "--summary"])
     assert result.exit_code == 2 and "no finished level" in result.output
+
+
+def test_readme_3d_numbers_are_the_shipped_data():
+    """README, "3-D RANS of the duct": the coarse level's cells, CL and CD, four decimals, are those of
+    the shipped docs/data/cfd3d/mesh_levels.csv (written by ``mesh-study --dimension 3 --summary``)."""
+    import csv
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    with open(root / "docs" / "data" / "cfd3d" / "mesh_levels.csv") as fh:
+        coarse = next(r for r in csv.DictReader(fh) if r["mesh"] == "coarse")
+    readme = (root / "README.md").read_text()
+    text = f"coarse level ({int(coarse['cells']):,} cells"
+    assert text in readme
+    assert f"**CL {float(coarse['CL']):.4f}, CD {float(coarse['CD']):.4f}**" in readme
+    assert f"(the plate alone {float(coarse['CD plate']):.3f})" in readme
