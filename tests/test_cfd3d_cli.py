@@ -102,3 +102,17 @@ def test_readme_3d_numbers_are_the_shipped_data():
     assert text in readme
     assert f"**CL {float(coarse['CL']):.4f}, CD {float(coarse['CD']):.4f}**" in readme
     assert f"(the plate alone {float(coarse['CD plate']):.3f})" in readme
+
+
+def test_campaign_with_an_unreachable_cluster_writes_nothing(tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a free port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    out = tmp_path / "c"
+    result = runner.invoke(app, ["cfd", "campaign", "--dimension", "3", "--out", str(out), "--shapes", "1,0",
+                                 "--alpha", "8", "--scheduler", f"tcp://127.0.0.1:{port}"])
+    assert result.exit_code == 2, result.output
+    assert "cannot reach a Dask scheduler" in result.output
+    assert not (out / "campaign.json").exists()

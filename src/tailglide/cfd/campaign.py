@@ -229,6 +229,8 @@ def run_campaign(out_dir, design, *, settings: Settings = Settings(), runner=Non
     runner = runner or OpenFoamRunner()
     check_workers(workers)
     plan = plan_campaign(out_dir, design, settings, runner, airfoil=airfoil, chord_m=chord_m, span_m=span_m)
+    if isinstance(scheduler, str) and scheduler != "inprocess":
+        _probe_scheduler(scheduler, connect_timeout_s)  # an unreachable cluster: refused before anything is written
     records = open_campaign(plan, resume, lambda text: report(progress, note=text))
     todo = {k: [int(i) for i in np.flatnonzero(plan.which == k) if int(i) not in records] for k in plan.tails}
     todo = {k: v for k, v in todo.items() if v}
@@ -239,6 +241,20 @@ def run_campaign(out_dir, design, *, settings: Settings = Settings(), runner=Non
     lost = _run_cases(plan, todo, records, status, scheduler=scheduler, workers=int(workers), progress=progress,
                       cancelled=cancelled, on_case=on_case, connect_timeout_s=connect_timeout_s)
     return _finish(plan, records, lost, status, time.monotonic() - t_start)
+
+
+def _probe_scheduler(address: str, timeout_s: float) -> None:
+    """:class:`CampaignError` (the message of :func:`tailglide.cluster.dask_client`) when nothing
+    listens at ``address``."""
+    import socket
+
+    from distributed.comm.addressing import get_address_host_port
+
+    try:
+        socket.create_connection(get_address_host_port(address), timeout=timeout_s).close()
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise CampaignError(f"--scheduler {address}: cannot reach a Dask scheduler there ({exc}); allowed: "
+                            "'inprocess', or the address of a running scheduler (tcp://host:port)") from None
 
 
 def _run_cases(plan: Plan, todo: dict, records: dict, status: dict, *, scheduler, workers: int, progress, cancelled,
