@@ -116,3 +116,23 @@ def test_campaign_with_an_unreachable_cluster_writes_nothing(tmp_path):
     assert result.exit_code == 2, result.output
     assert "cannot reach a Dask scheduler" in result.output
     assert not (out / "campaign.json").exists()
+
+
+def test_mfk_keeps_2d_and_3d_samples_apart(tmp_path):
+    """3-D samples (whole tail on S = b c) and 2-D ones (per unit span) are different quantities:
+    ``cfd mfk`` takes 3-D polars only with --dimension 3 (low fidelity: the built-in 3-D model)."""
+    from tailglide.cfd.campaign_data import polar_samples
+
+    polar = tmp_path / "polar3d"
+    polar.mkdir()
+    points = [{"alpha_deg": a, "status": "converged", "reynolds": 7.9e5, "CL": 0.06 * a, "CD": 0.06, "Cm": 0.0}
+              for a in (0.0, 4.0, 8.0)]
+    summary = {"dimension": 3, "source": "3-D RANS test", "points": points,
+               "geometry": {"tail": {"airfoil": "0012", "chord_m": 0.2, "span_m": 0.2, "gap_m": 0.2, "stagger_m": 0.0}},
+               "freestream": {"speed_m_s": 60.0, "altitude_m": 500.0}}
+    (polar / "summary.json").write_text(json.dumps(summary))
+    assert polar_samples(polar).attrs["dimension"] == 3
+    out = tmp_path / "mfk.nc"
+    result = runner.invoke(app, ["cfd", "mfk", str(polar), "--out", str(out)])
+    assert result.exit_code == 2 and "3-D CFD samples; allowed with --dimension 2: 2-D ones" in result.output
+    assert not out.exists()

@@ -118,12 +118,15 @@ def dataset_from_records(records: dict, design, identity: dict, fingerprint: str
     x = design_from_dataset(design)
     bounds = design.attrs.get("bounds") or DesignBounds(**{n: (x[n].min(), x[n].max()) for n in VARIABLES}).to_json()
     s = settings
-    source = (f"{runner_name}, {s.level} mesh, far field {s.farfield_chords:g} c, per unit span on c "
+    three_d = runner_name.startswith("3-D")
+    source = (f"{runner_name}, {s.level} mesh, whole tail of span b on S = b c" if three_d else
+              f"{runner_name}, {s.level} mesh, far field {s.farfield_chords:g} c, per unit span on c "
               "(sum of the elements; read on S = b c: the tail of span b in 2-D flow)")
     attrs = {"bounds": bounds, "design": str(design.attrs.get("design", "explicit samples")), "source": source,
              "airfoil": identity["airfoil"], "chord_m": identity["chord_m"], "span_m": identity["span_m"],
              "skipped_shapes": json.dumps(skipped), "excluded_cases": json.dumps(excluded),
              "fingerprint": fingerprint, "campaign_settings": json.dumps(identity["settings"]),
+             "dimension": 3 if three_d else 2,
              "case_index": json.dumps(ok)}
     return xr.Dataset(data, attrs=attrs)
 
@@ -175,7 +178,8 @@ def polar_samples(polar_dir, *, bounds: DesignBounds | None = None):
                 for p in summary["points"] if p["status"] != "converged"]
     ds.attrs.update(bounds=bounds.to_json(), design=f"polar {polar_dir}", source=summary["source"],
                     airfoil=tail["airfoil"],
-                    chord_m=c, span_m=float(tail["span_m"]), skipped_shapes="[]", excluded_cases=json.dumps(excluded))
+                    chord_m=c, span_m=float(tail["span_m"]), skipped_shapes="[]", excluded_cases=json.dumps(excluded),
+                    dimension=int(summary.get("dimension", 2)))
     return ds
 
 

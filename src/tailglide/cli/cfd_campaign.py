@@ -165,8 +165,9 @@ def _print_campaign(out: Path) -> None:
     Console(width=max(120, Console().width)).print(table)
 
 
-def high_fidelity_samples(dirs):
-    """CFD samples of campaign directories (``samples.nc``) and ``cfd run`` polars (``summary.json``), merged."""
+def high_fidelity_samples(dirs, dimension: int = 2):
+    """CFD samples of campaign directories (``samples.nc``) and ``cfd run`` polars (``summary.json``), merged;
+    every set must be of ``dimension`` (2-D per unit span, or 3-D whole tail: they are not the same quantity)."""
     from tailglide.cfd.campaign_data import merge_samples, polar_samples
     from tailglide.errors import CampaignError
     from tailglide.io import load_netcdf
@@ -180,6 +181,9 @@ def high_fidelity_samples(dirs):
         else:
             raise CampaignError(f"{d}: neither samples.nc (a finished `tailglide cfd campaign`) nor summary.json "
                                 "(`tailglide cfd run`); allowed: those directories")
+        got = int(sets[-1].attrs.get("dimension", 2))
+        if got != dimension:
+            raise CampaignError(f"{d}: {got}-D CFD samples; allowed with --dimension {dimension}: {dimension}-D ones")
     return merge_samples(sets)
 
 
@@ -195,24 +199,29 @@ def mfk_command(
     lf_flow: int = typer.Option(8, "--lf-flow-points", help="Conditions per built-in shape."),
     n_start: int = typer.Option(5, "--n-start", help="Starts of the hyper-parameter search."),
     seed: int = typer.Option(0, "--seed", help="Seed of the built-in design and the search."),
+    dimension: int = typer.Option(
+        2, "--dimension", "-d", help="2: 2-D CFD samples, built-in 2-D model; 3: 3-D CFD, built-in 3-D model."),
 ) -> None:
     """Multi-fidelity surrogate (SMT MFK): the built-in 2-D model (many points) + the CFD samples (few);
     prints the leave-one-shape-out error table of built-in alone, Kriging on CFD alone and MFK."""
+    from tailglide.cli.cfd3d import check_dimension
     from tailglide.io import save_text
     from tailglide.io.paths import check_output_file
     from tailglide.surrogate.multifidelity import MultiFidelitySurrogate, low_fidelity_samples
 
+    check_dimension(dimension)
     check_output_file(out, "--out", suffixes=(".nc",))
-    high = high_fidelity_samples(dirs)
+    high = high_fidelity_samples(dirs, dimension)
     from rich.console import Console
 
-    with Console(stderr=True).status(f"built-in (2-D) samples of {lf_shapes} shapes and the MFK fit"):
-        low = low_fidelity_samples(high, n_shapes=lf_shapes, flow_points=lf_flow, seed=seed)
+    mode = f"{dimension}d"
+    with Console(stderr=True).status(f"built-in ({mode}) samples of {lf_shapes} shapes and the MFK fit"):
+        low = low_fidelity_samples(high, n_shapes=lf_shapes, flow_points=lf_flow, seed=seed, span_model=mode)
         model = MultiFidelitySurrogate.fit(low, high, n_start=n_start, seed=seed)
     model.save(out)
     table = out.with_suffix(".md")
     save_text(table, str(model.errors) + "\n")
-    typer.echo(f"MFK: {low.sizes['sample']} built-in (2-D) + {high.sizes['sample']} CFD samples, inputs "
+    typer.echo(f"MFK: {low.sizes['sample']} built-in ({mode}) + {high.sizes['sample']} CFD samples, inputs "
                f"{', '.join(model.features.names)}; trained in {model.train_time_s:.1f} s")
     typer.echo(str(model.errors))
     typer.echo(f"wrote {out}, {table}")
