@@ -1,0 +1,155 @@
+"""Turn the 3-D runs (``run_study.sh``: mesh study + 3-D polars) into the shipped data and figures.
+
+    python scripts/make_cfd3d_report.py --runs /work/runs/cfd3d [--out docs]
+
+Reads ``RUNS/study/<level>/summary.json`` (the mesh study of ``tailglide cfd mesh-study
+--dimension 3``) and the 3-D polars ``RUNS/polar_<shape>_<level>/`` (``tailglide cfd run
+--dimension 3``) that exist; writes
+
+* ``OUT/data/cfd3d/mesh_levels.csv``, ``mesh_study.csv``, ``mesh_study_gci.json`` (the study's
+  ``--summary``: cells, checkMesh, layers, y+, s/iteration, wall time per level; Richardson/GCI
+  beside the paper's Table 4, when all three levels converged);
+* ``OUT/data/cfd3d/polar_<shape>_<level>.csv`` (every point, per element) and
+  ``..._table.csv`` (the flyable table, ``[aero] source = "table"``);
+* ``OUT/cfd3d_fields_<shape>_<level>_<alpha>deg.png`` (the paper's Figures 12-13: |U| at mid-span
+  and near the plate, the cross-flow plane, the wall pressure) for 8 deg of the finest converged
+  study level and every polar point;
+* ``OUT/cfd3d_vs_builtin.png``: CL, CD, Cm against alpha of the 3-D RANS polars beside the
+  built-in model (span_model 3d and 2d) and the shipped 2-D RANS polars, and prints the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from tailglide.aero.builtin import builtin_aero
+from tailglide.cfd.study3d import STUDY_LEVELS, summarize_study3d
+from tailglide.geometry import DuctedTail
+from tailglide.io import save_figure
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = {"CL": 0.7596, "CD": 0.0384}  # Table 4, medium mesh, alpha = 8 deg (3-D Fluent on S = b c)
+
+
+def _fields(case: Path, png: Path, summary: dict, alpha: float) -> None:
+    from tailglide.plots.cfd3d import fields_figure
+
+    tail = DuctedTail(**summary["geometry"]["tail"])
+    title = f"3-D RANS, alpha = {alpha:g} deg, L1 = {tail.gap_chords:.3g} c, L2 = {tail.stagger_chords:.3g} c"
+    fields_figure(case, png, tail, speed_m_s=float(summary["freestream"]["speed_m_s"]), alpha_deg=alpha, title=title)
+    print(f"wrote {png}")
+
+
+def _converged(summary: dict) -> list[dict]:
+    return sorted((p for p in summary["points"] if p["status"] == "converged"), key=lambda p: p["alpha_deg"])
+
+
+def study(runs: Path, out: Path) -> None:
+    root = runs / "study"
+    if not root.is_dir():
+        print(f"{root}: no study")
+        return
+    result = summarize_study3d(root, data_dir=out / "data" / "cfd3d")
+    for row in result["levels"]:
+        print(", ".join(f"{k} {v:.5g}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()))
+    for row in result["rows"]:
+        print(" | ".join(row))
+    done = [lvl for lvl in STUDY_LEVELS if (root / lvl / "summary.json").is_file()]
+    for lvl in reversed(done):
+        summary = json.loads((root / lvl / "summary.json").read_text())
+        points = _converged(summary)
+        if points:
+            _fields(Path(points[0]["case_dir"]), out / f"cfd3d_fields_study_{lvl}_8deg.png", summary, 8.0)
+            break
+
+
+def polars(runs: Path, out: Path) -> dict:
+    found = {}
+    for d in sorted(runs.glob("polar_*")):
+        path = d / "summary.json"
+        if not path.is_file():
+            continue
+        summary = json.loads(path.read_text())
+        name = d.name.removeprefix("polar_")
+        dest = out / "data" / "cfd3d"
+        dest.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(d / "points.csv", dest / f"polar_{name}.csv")
+        shutil.copyfile(d / "table.csv", dest / f"polar_{name}_table.csv")
+        print(f"wrote {dest / f'polar_{name}.csv'}, {dest / f'polar_{name}_table.csv'}")
+        for p in _converged(summary):
+            _fields(Path(p["case_dir"]), out / f"cfd3d_fields_{name}_{p['alpha_deg']:g}deg.png", summary,
+                    float(p["alpha_deg"]))
+        found[name] = summary
+    return found
+
+
+def _rows(path: Path) -> dict:
+    with open(path) as fh:
+        rows = [r for r in csv.DictReader(fh) if r["status"] == "converged"]
+    return {k: np.array([float(r[k]) for r in rows]) for k in ("alpha_deg", "CL", "CD", "Cm")} if rows else {}
+
+
+def comparison(found: dict, out: Path) -> None:
+    if not found:
+        print("no 3-D polar yet: no comparison figure")
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, len(found), figsize=(5.5 * len(found), 10), sharex=True, squeeze=False)
+    for col, (name, summary) in enumerate(found.items()):
+        tail = DuctedTail(**summary["geometry"]["tail"])
+        p3 = _converged(summary)
+        if not p3:
+            continue
+        a3 = np.array([p["alpha_deg"] for p in p3])
+        re = float(p3[0]["reynolds"])
+        fine = np.radians(np.linspace(a3.min(), a3.max(), 41))
+        built = {m: builtin_aero(tail, span_model=m).table.coefficients(fine, np.full(fine.size, re))
+                 for m in ("3d", "2d")}
+        shape = "baseline" if abs(tail.stagger_m) < 1e-9 else "optimum"
+        rans2d = _rows(ROOT / "docs" / "data" / f"cfd_polar_{shape}.csv")
+        for row, key in enumerate(("CL", "CD", "Cm")):
+            ax = axes[row, col]
+            ax.plot(a3, [p[key] for p in p3], "o-", color="C3", label="3-D RANS (this study), whole tail")
+            ax.plot(np.degrees(fine), built["3d"][row], "--", color="C2", label="built-in, span_model 3d")
+            ax.plot(np.degrees(fine), built["2d"][row], "-", color="C1", label="built-in, span_model 2d")
+            if rans2d:
+                ax.plot(rans2d["alpha_deg"], rans2d[key], "s", mfc="none", color="C0", label="2-D RANS, per unit span")
+            if shape == "baseline" and key in PAPER:
+                ax.plot([8.0], [PAPER[key]], "*", ms=14, color="k", label="paper, 3-D Fluent (Table 4)")
+            ax.set_ylabel(f"{key} on S = b c")
+            ax.grid(alpha=0.3)
+        axes[0, col].set_title(f"{name}: L1 = {tail.gap_chords:.3g} c, L2 = {tail.stagger_chords:.3g} c")
+        axes[-1, col].set_xlabel("alpha [deg]")
+        for p in p3:
+            i = int(np.argmin(np.abs(np.degrees(fine) - p["alpha_deg"])))
+            print(f"{name} alpha {p['alpha_deg']:g}: 3-D RANS CL {p['CL']:.4f} CD {p['CD']:.4f} Cm {p['Cm']:.4f}; "
+                  f"built-in 3d CL {built['3d'][0][i]:.4f} CD {built['3d'][1][i]:.4f}; "
+                  f"2d CL {built['2d'][0][i]:.4f} CD {built['2d'][1][i]:.4f}")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    path = save_figure(fig, out / "cfd3d_vs_builtin.png", dpi=110)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, required=True, help="folder of run_study.sh (study/, polar_*/)")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs")
+    args = parser.parse_args()
+    study(args.runs, args.out)
+    comparison(polars(args.runs, args.out), args.out)
+
+
+if __name__ == "__main__":
+    main()
