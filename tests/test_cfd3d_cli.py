@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -136,3 +137,55 @@ def test_mfk_keeps_2d_and_3d_samples_apart(tmp_path):
     result = runner.invoke(app, ["cfd", "mfk", str(polar), "--out", str(out)])
     assert result.exit_code == 2 and "3-D CFD samples; allowed with --dimension 2: 2-D ones" in result.output
     assert not out.exists()
+
+
+def _fake_case(case, tail):
+    """The surfaces output a finished 3-D case writes (raw, face centres), with a made-up flow."""
+    d = case / "postProcessing" / "surfaces" / "211"
+    d.mkdir(parents=True)
+    g = np.linspace(-0.3, 0.6, 25)
+    a, b = np.meshgrid(g, g)
+    a, b = a.ravel(), b.ravel()
+    u = np.column_stack([60 + 5 * np.exp(-b**2 / 0.01), 0 * a, 8.4 + 0 * a])
+    for name, xyz in (("midspan", np.column_stack([a, 0 * a, b])), ("nearplate", np.column_stack([a, 0.08 + 0 * a, b])),
+                      ("crossflow", np.column_stack([0.25 + 0 * a, a + 0.3, b]))):
+        np.savetxt(d / f"U_{name}.raw", np.column_stack([xyz, u]), header="x y z U_x U_y U_z")
+    top = np.column_stack([np.linspace(-0.05, 0.15, 50), np.linspace(0, 0.1, 50), np.full(50, 0.105)])
+    np.savetxt(d / "p_walls.raw", np.column_stack([top, -300 * np.ones(50)]), header="x y z p")
+
+
+
+
+
+def test_report_script_ships_tables_and_figures(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from tailglide.geometry import DuctedTail
+
+    root = Path(__file__).resolve().parents[1]
+    runs, out = tmp_path / "runs", tmp_path / "docs"
+    study = runs / "study"
+    _level(study, "coarse", 26000, 0.50, 0.134)
+    summary = json.loads((study / "coarse" / "summary.json").read_text())
+    case = study / "coarse" / "alpha_+08.00"
+    _fake_case(case, DuctedTail())
+    tail = {"airfoil": "0012", "chord_m": 0.2, "span_m": 0.2, "gap_m": 0.2, "stagger_m": 0.0}
+    summary["points"][0]["case_dir"] = str(case)
+    summary.update(geometry={"tail": tail}, freestream={"speed_m_s": 60.0})
+    (study / "coarse" / "summary.json").write_text(json.dumps(summary))
+    polar = runs / "polar_baseline_coarse"
+    polar.mkdir()
+    points = [{**summary["points"][0], "alpha_deg": a, "CL": 0.06 * a, "reynolds": 7.9e5} for a in (0.0, 8.0)]
+    (polar / "summary.json").write_text(json.dumps({**summary, "points": points}))
+    (polar / "points.csv").write_text("alpha_deg,status,CL,CD,Cm\n0.0,converged,0,0.06,0\n8.0,converged,0.48,0.13,0\n")
+    (polar / "table.csv").write_text("alpha_deg,CL,CD,Cm\n0.0,0.0,0.06,0.0\n8.0,0.48,0.13,0.0\n")
+    p = subprocess.run([sys.executable, str(root / "scripts" / "make_cfd3d_report.py"), "--runs", str(runs),
+                        "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    for name in ("data/cfd3d/mesh_levels.csv", "data/cfd3d/polar_baseline_coarse.csv",
+                 "data/cfd3d/polar_baseline_coarse_table.csv", "cfd3d_fields_study_coarse_8deg.png",
+                 "cfd3d_fields_baseline_coarse_8deg.png", "cfd3d_vs_builtin.png"):
+        assert (out / name).is_file(), (name, p.stdout)
+    assert "baseline_coarse alpha 8: 3-D RANS CL 0.4800" in p.stdout
