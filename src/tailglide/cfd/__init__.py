@@ -1,4 +1,4 @@
-"""2-D RANS of the tail's sections with OpenFOAM: the CFD backend of the aerodynamic data.
+"""RANS of the tail with OpenFOAM (2-D sections, 3-D duct): the CFD backend of the aerodynamic data.
 
 One module per concern:
 
@@ -16,7 +16,12 @@ One module per concern:
 * :mod:`~tailglide.cfd.campaign` - a design of experiments as independent cases on Dask
   (one mesh per shape), resumable; :mod:`~tailglide.cfd.campaign_data` - designs in, samples
   (the format of :func:`tailglide.surrogate.doe.evaluate`) out;
-* :mod:`~tailglide.cli.cfd` - ``tailglide cfd run | mesh | mesh-study | fields | campaign | mfk``.
+* 3-D, the duct with side plates as a half model: :mod:`~tailglide.cfd.geometry3d` (the solid,
+  one STL region per element), :mod:`~tailglide.cfd.snappy` (blockMesh + snappyHexMesh levels),
+  :mod:`~tailglide.cfd.case3d` (symmetry plane, wall functions, full-span coefficients),
+  :mod:`~tailglide.cfd.polar3d`, :mod:`~tailglide.cfd.study3d`, :mod:`~tailglide.cfd.campaign3d`;
+* :mod:`~tailglide.cli.cfd` - ``tailglide cfd run | mesh | mesh-study | fields | campaign | mfk``
+  (``--dimension 3`` for the 3-D route, :mod:`tailglide.cli.cfd3d`).
 
 Needs ``pip install "tailglide[cfd]"`` (gmsh) and OpenFOAM v1912 (Debian ``openfoam``;
 ``.ci/cfd-setup`` installs both). Nothing here is imported by the rest of the package.
