@@ -34,7 +34,8 @@ from tailglide.cli.cfd_options import (
 from tailglide.errors import ScenarioError
 
 cfd_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                      help="2-D RANS (OpenFOAM simpleFoam, k-omega SST) of the tail's sections.")
+                      help="RANS (OpenFOAM simpleFoam, k-omega SST) of the tail: 2-D sections, or "
+                      "the 3-D duct with side plates (--dimension 3).")
 
 
 def _user_errors(func):
@@ -101,7 +102,7 @@ def bounding_notes(results) -> list[str]:
 
 
 ScenarioArg = typer.Argument(None, help="Scenario TOML ([shape], [deployment]); omitted: the paper's baseline.")
-LevelOpt = typer.Option("medium", "--level", help="Mesh level: coarse, medium or fine.")
+LevelOpt = typer.Option("medium", "--level", help="Mesh level: coarse, medium or fine (3-D also smoke).")
 FarOpt = typer.Option(400.0, "--farfield", help="Far-field radius [chords].")
 ProcsOpt = typer.Option(2, "--procs", "-n", help="MPI ranks (1 = serial).")
 PLATE_MM = Number(0.0, 1000.0, "mm", low_open=True)
