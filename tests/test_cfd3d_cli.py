@@ -97,12 +97,13 @@ def test_readme_3d_numbers_are_the_shipped_data():
 
     root = Path(__file__).resolve().parents[1]
     with open(root / "docs" / "data" / "cfd3d" / "mesh_levels.csv") as fh:
-        coarse = next(r for r in csv.DictReader(fh) if r["mesh"] == "coarse")
-    readme = (root / "README.md").read_text()
-    text = f"coarse level ({int(coarse['cells']):,} cells"
-    assert text in readme
-    assert f"**CL {float(coarse['CL']):.4f}, CD {float(coarse['CD']):.4f}**" in readme
-    assert f"(the plate alone {float(coarse['CD plate']):.3f})" in readme
+        rows = {r["mesh"]: r for r in csv.DictReader(fh)}
+    readme = " ".join((root / "README.md").read_text().split())
+    for level in ("coarse", "medium"):
+        r = rows[level]
+        assert f"{level} level ({int(r['cells']):,} cells, checkMesh OK)" in readme
+        assert f"**CL {float(r['CL']):.4f}, CD {float(r['CD']):.4f}**" in readme
+    assert f"(the plate alone {float(rows['coarse']['CD plate']):.3f} on coarse)" in readme
 
 
 def test_campaign_with_an_unreachable_cluster_writes_nothing(tmp_path):
