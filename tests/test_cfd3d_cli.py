@@ -33,7 +33,7 @@ def test_run_refuses_bad_input_before_writing(tmp_path, extra, words):
 
 def test_dimension_must_be_2_or_3(tmp_path):
     result = runner.invoke(app, ["cfd", "mesh", "--dimension", "4", "--out", str(tmp_path / "m")])
-    assert result.exit_code == 2 and "--dimension = 4: allowed: 2 or 3" in result.output
+    assert result.exit_code == 2 and "--dimension = 4: allowed: a whole number in [2, 3]" in result.output
     assert not (tmp_path / "m").exists()
 
 

@@ -157,13 +157,12 @@ def run_solver(case_dir: str | Path, rule: Convergence, *, n_procs: int = 1, pol
     """
     case = Path(case_dir)
     resume = resume and latest_iteration(case) > 0
-    log_name = "log.simpleFoam"
-    if resume:
+    if resume:  # keep the earlier runs' logs as log.simpleFoam.1, .2, ...
         k = 1
         while (case / f"log.simpleFoam.{k}").exists():
             k += 1
-        if (case / log_name).exists():
-            (case / log_name).rename(case / f"log.simpleFoam.{k}")
+        if (case / "log.simpleFoam").exists():
+            (case / "log.simpleFoam").rename(case / f"log.simpleFoam.{k}")
     else:
         _clean(case)
     _set_stop_at(case, "endTime", rule.max_iterations)
@@ -173,7 +172,7 @@ def run_solver(case_dir: str | Path, rule: Convergence, *, n_procs: int = 1, pol
         foam.run_tool(["decomposePar", "-force"], case, "log.decomposePar", timeout_s=600)
     cmd = foam.mpi_command("simpleFoam", n_procs) + ["-case", str(case)]
     start = time.monotonic()
-    log = open(case / log_name, "w")  # the solver's own output, streamed as it runs
+    log = open(case / "log.simpleFoam", "w")  # the solver's own output, streamed as it runs
     try:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=foam.foam_env(), start_new_session=True)
     except OSError as exc:

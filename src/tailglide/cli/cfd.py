@@ -20,8 +20,10 @@ from typing import Optional
 import typer
 
 from tailglide.cli.app import Number, numbers, user_errors
+from tailglide.cli.cfd_common import _print_points, _require_tools, _shape, bounding_notes  # noqa: F401
 from tailglide.cli.cfd_options import (
     ALTITUDE,
+    DIMENSION,
     FARFIELD,
     ITERATIONS,
     PROCS,
@@ -54,53 +56,6 @@ def _user_errors(func):
     return wrapper
 
 
-def _shape(scenario: Optional[Path]):
-    from tailglide.cli.app import scenario_or_default
-
-    sc = scenario_or_default(scenario)
-    return sc, sc.shape.tail()
-
-
-def _require_tools(openfoam: bool = True) -> None:
-    from tailglide.cfd.foam import have_gmsh, have_openfoam
-
-    if not have_gmsh():
-        raise ImportError('meshing needs gmsh: pip install "tailglide[cfd]"')
-    if openfoam and not have_openfoam():
-        raise ImportError("simpleFoam/checkMesh not on PATH: install OpenFOAM (bash .ci/cfd-setup)")
-
-
-def _print_points(results, title: str = "2-D RANS, per unit span on c (total = sum of elements)") -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title=title)
-    for col in ("alpha [deg]", "status", "iter", "CL", "CD", "Cm", "CL per element", "y+ max", "k bounded", "time [s]"):
-        table.add_column(col, justify="right")
-    for r in sorted(results, key=lambda r: r.alpha_deg):
-        els = " / ".join(f"{v['CL']:.4f}" for v in r.elements.values())
-        yp = max((v["max"] for v in r.y_plus.values()), default=float("nan"))
-        table.add_row(f"{r.alpha_deg:g}", r.status, str(r.iterations), f"{r.CL:.4f}", f"{r.CD:.5f}", f"{r.Cm:.4f}",
-                      els, f"{yp:.2f}", str(r.bounded.get("k", 0)), f"{r.wall_time_s:.0f}")
-    Console(width=max(120, Console().width)).print(table)
-    for line in bounding_notes(results):
-        typer.echo(line, err=True)
-    for r in results:
-        if not r.ok:
-            typer.echo(f"alpha = {r.alpha_deg:g} deg: {r.status}: {r.message}", err=True)
-
-
-def bounding_notes(results) -> list[str]:
-    """One line per point whose solver had to bound (clip negative) k or omega: in how many iterations."""
-    lines = []
-    for r in sorted(results, key=lambda r: r.alpha_deg):
-        if r.bounded:
-            fields = ", ".join(f"{name} in {n} of {r.iterations}" for name, n in r.bounded.items())
-            lines.append(f"note: alpha = {r.alpha_deg:g} deg: the solver bounded negative turbulence values "
-                         f"({fields} iterations); see {r.case_dir}/log.simpleFoam")
-    return lines
-
-
 ScenarioArg = typer.Argument(None, help="Scenario TOML ([shape], [deployment]); omitted: the paper's baseline.")
 LevelOpt = typer.Option("medium", "--level", help="Mesh level: coarse, medium or fine (3-D also smoke).")
 FarOpt = typer.Option(400.0, "--farfield", help="Far-field radius [chords].")
@@ -116,7 +71,8 @@ ResumeOpt = typer.Option(False, "--resume", help="3-D: keep finished cases and g
 @cfd_app.command("run")
 @_user_errors
 @numbers(farfield=FARFIELD, procs=PROCS, speed=SPEED, altitude=ALTITUDE, reynolds=Number(0, 1e10, low_open=True),
-         max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS, plate_thickness=PLATE_MM)
+         max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS, plate_thickness=PLATE_MM,
+         dimension=DIMENSION)
 def run_command(
     scenario: Optional[Path] = ScenarioArg,
     alpha: str = typer.Option("0:12:2", "--alpha", help="Angles [deg]: '0,4,8' or start:stop:step."),
@@ -183,7 +139,7 @@ def run_command(
 @cfd_app.command("mesh")
 @_user_errors
 @numbers(farfield=FARFIELD, speed=SPEED, altitude=ALTITUDE, y_plus=Number(0, 1000, low_open=True),
-         plate_thickness=PLATE_MM)
+         plate_thickness=PLATE_MM, dimension=DIMENSION)
 def mesh_command(
     scenario: Optional[Path] = ScenarioArg,
     out: Path = typer.Option(Path("results/cfd-mesh"), "--out", "-o", help="Case directory of the mesh."),
@@ -222,7 +178,7 @@ def mesh_command(
 @cfd_app.command("mesh-study")
 @_user_errors
 @numbers(alpha=Number(-180.0, 180.0, "deg"), speed=SPEED, altitude=ALTITUDE, farfield=FARFIELD, procs=PROCS,
-         max_iter=ITERATIONS, plate_thickness=PLATE_MM)
+         max_iter=ITERATIONS, plate_thickness=PLATE_MM, dimension=DIMENSION)
 def mesh_study_command(
     out: Path = typer.Option(Path("results/cfd-mesh-study"), "--out", "-o", help="Directory of the three polars."),
     alpha: float = typer.Option(8.0, "--alpha", help="Angle of attack [deg]."),

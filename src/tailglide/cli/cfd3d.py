@@ -85,7 +85,7 @@ def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitud
     """``tailglide cfd run --dimension 3``."""
     from tailglide.cfd.case import Numerics
     from tailglide.cfd.polar3d import run_polar3d
-    from tailglide.cli.cfd import _print_points, _require_tools, _shape
+    from tailglide.cli.cfd_common import _print_points, _require_tools, _shape
     from tailglide.io.paths import check_output_dir
 
     level3d(level)
@@ -120,7 +120,7 @@ def mesh3d(*, scenario, out: Path, level: str, speed, altitude, y_plus: float, p
     """``tailglide cfd mesh --dimension 3``."""
     from tailglide.cfd.case import Freestream
     from tailglide.cfd.snappy import SnappySpec, build_mesh3d
-    from tailglide.cli.cfd import _require_tools, _shape
+    from tailglide.cli.cfd_common import _require_tools, _shape
     from tailglide.io.paths import check_output_dir
 
     level3d(level)
@@ -161,7 +161,7 @@ def study3d(*, out: Path, alpha: float, speed: float, altitude: float, procs: in
             plate_edge, rule, resume: bool, summary: bool, data_dir) -> None:
     """``tailglide cfd mesh-study --dimension 3`` (``--summary``: only read the finished levels)."""
     from tailglide.cfd.study3d import STUDY_LEVELS, run_mesh_study3d, summarize_study3d
-    from tailglide.cli.cfd import _require_tools
+    from tailglide.cli.cfd_common import _require_tools
     from tailglide.geometry import DuctedTail
     from tailglide.io.paths import check_output_dir
 

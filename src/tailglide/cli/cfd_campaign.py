@@ -12,6 +12,7 @@ from tailglide.cli import cfd as _cfd
 from tailglide.cli.app import count, numbers
 from tailglide.cli.cfd_options import (
     ALTITUDE,
+    DIMENSION,
     FARFIELD,
     ITERATIONS,
     PROCS,
@@ -28,7 +29,7 @@ from tailglide.errors import ScenarioError
 @_cfd._user_errors
 @numbers(lhs=count(1, 100_000), grid=count(1, 30), flow_points=count(1, 1000), altitude=ALTITUDE, seed=SEED,
          farfield=FARFIELD, procs=PROCS, max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS,
-         workers=count(1, 1024))
+         workers=count(1, 1024), dimension=DIMENSION)
 def campaign_command(
     out: Path = typer.Option(
         ..., "--out", "-o", help="Campaign directory (manifest, one folder per shape and case, samples.nc)."),
@@ -189,7 +190,7 @@ def high_fidelity_samples(dirs, dimension: int = 2):
 
 @_cfd.cfd_app.command("mfk")
 @_cfd._user_errors
-@numbers(lf_shapes=count(1, 100_000), lf_flow=count(1, 1000), n_start=count(1, 1000), seed=SEED)
+@numbers(lf_shapes=count(1, 100_000), lf_flow=count(1, 1000), n_start=count(1, 1000), seed=SEED, dimension=DIMENSION)
 def mfk_command(
     dirs: list[Path] = typer.Argument(
         ..., help="Campaign directories (samples.nc) and/or `cfd run` polar directories."),

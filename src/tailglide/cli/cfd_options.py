@@ -17,6 +17,7 @@ ALTITUDE = Number(0.0, 20000.0, "m")
 ITERATIONS = count(2, 10**7)
 TOLERANCE = Number(0.0, 1.0, low_open=True, high_open=True)
 SEED = Number(0, 2**32 - 1, integer=True)
+DIMENSION = Number(2, 3, integer=True)  #: --dimension: 2 (sections in 2-D flow) or 3 (the duct)
 
 
 def finite_number(item: str, option: str, text: str, allowed: str) -> float:
