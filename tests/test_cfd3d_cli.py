@@ -90,20 +90,26 @@ def test_summary_without_levels_is_an_error(tmp_path):
 
 
 def test_readme_3d_numbers_are_the_shipped_data():
-    """README, "3-D RANS of the duct": the coarse level's cells, CL and CD, four decimals, are those of
-    the shipped docs/data/cfd3d/mesh_levels.csv (written by ``mesh-study --dimension 3 --summary``)."""
+    """README, "3-D RANS of the duct": the mesh study's table (cells, CL, CD to four decimals, the
+    extrapolated lift and its GCI) and the plate's drag are those of the shipped
+    docs/data/cfd3d/mesh_levels.csv and mesh_study.csv (written by ``mesh-study --dimension 3 --summary``)."""
     import csv
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
     with open(root / "docs" / "data" / "cfd3d" / "mesh_levels.csv") as fh:
         rows = {r["mesh"]: r for r in csv.DictReader(fh)}
-    readme = " ".join((root / "README.md").read_text().split())
-    for level in ("coarse", "medium"):
+    with open(root / "docs" / "data" / "cfd3d" / "mesh_study.csv") as fh:
+        study = {r["mesh"]: r for r in csv.DictReader(fh)}
+    readme = (root / "README.md").read_text()
+    for level in ("coarse", "medium", "fine"):
         r = rows[level]
-        assert f"{level} level ({int(r['cells']):,} cells, checkMesh OK)" in readme
-        assert f"**CL {float(r['CL']):.4f}, CD {float(r['CD']):.4f}**" in readme
-    assert f"(the plate alone {float(rows['coarse']['CD plate']):.3f} on coarse)" in readme
+        assert r["checkMesh"] == "OK"
+        assert (f"| {level} | {int(r['cells']):,} | {float(r['CL']):.4f} | {float(r['CD']):.4f} |") in readme
+    ext, gci = study["extrapolated"], study["GCI fine"]
+    assert f"| {float(ext['CL']):.4f}, {gci['CL'].replace(' ', ' ')} |" in readme
+    assert f"not converged (GCI {float(gci['CD'].split()[0]):.0f} %)" in readme
+    assert f"the 5 mm plates carry {float(rows['fine']['CD plate']):.3f}" in " ".join(readme.split())
 
 
 def test_campaign_with_an_unreachable_cluster_writes_nothing(tmp_path):
