@@ -15,7 +15,9 @@ Reads ``RUNS/study/<level>/summary.json`` (the mesh study of ``tailglide cfd mes
   and near the plate, the cross-flow plane, the wall pressure) for 8 deg of the finest converged
   study level and every polar point;
 * ``OUT/cfd3d_vs_builtin.png``: CL, CD, Cm against alpha of the 3-D RANS polars beside the
-  built-in model (span_model 3d and 2d) and the shipped 2-D RANS polars, and prints the table.
+  built-in model (span_model 3d and 2d) and the shipped 2-D RANS polars, and prints the table;
+* ``OUT/data/cfd3d/polar_baseline_<level>_mirrored_table.csv`` and the baseline flown on it and
+  on the built-in model (range and height at T_b, printed).
 """
 
 from __future__ import annotations
@@ -142,13 +144,56 @@ def comparison(found: dict, out: Path) -> None:
     print(f"wrote {path}")
 
 
+def mirrored_table(points: Path, dest: Path) -> Path:
+    """The symmetric baseline's table over -alpha..alpha from its converged points at alpha >= 0:
+    CL and Cm odd, CD even in alpha (exact for a symmetric section pair without stagger)."""
+    r = _rows(points)
+    keep = r["alpha_deg"] > 0
+    alpha = np.concatenate([-r["alpha_deg"][keep][::-1], r["alpha_deg"]])
+    cl = np.concatenate([-r["CL"][keep][::-1], r["CL"]])
+    cd = np.concatenate([r["CD"][keep][::-1], r["CD"]])
+    cm = np.concatenate([-r["Cm"][keep][::-1], r["Cm"]])
+    lines = ["# 3-D RANS of the baseline duct (whole tail on S = b c, Cm about the reference point), mirrored to",
+             "# negative angles by symmetry (CL, Cm odd; CD even); from " + points.name, "alpha_deg,CL,CD,Cm"]
+    lines += [",".join(repr(float(v)) for v in row) for row in zip(alpha, cl, cd, cm)]
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_text("\n".join(lines) + "\n")
+    return dest
+
+
+def fly_baseline(out: Path, found: dict) -> None:
+    """The paper's baseline (examples/paper_baseline.toml) flown on the 3-D RANS table and on the
+    built-in model in 3-D and 2-D: range and height at the crossing time T_b. The table flight uses
+    the built-in 3-D model's pitch damping (steady RANS gives none), so only the static
+    coefficients differ."""
+    import tailglide
+    from tailglide.flight.setup import resolve_aero
+
+    name = next((n for n in found if n.startswith("baseline")), None)
+    if name is None:
+        print("no 3-D baseline polar: no flight")
+        return
+    table = mirrored_table(out / "data" / "cfd3d" / f"polar_{name}.csv",
+                           out / "data" / "cfd3d" / f"polar_{name}_mirrored_table.csv")
+    sc = tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml")
+    cmq = resolve_aero(sc.replace(aero={"span_model": "3d"}))[0].cmq_per_rad
+    runs = {"3-D RANS table": sc.replace(aero={"source": "table", "table": str(table.resolve()), "cmq_per_rad": cmq}),
+            "built-in 3d": sc.replace(aero={"span_model": "3d"}), "built-in 2d": sc.replace(aero={"span_model": "2d"})}
+    for label, scenario in runs.items():
+        a = tailglide.simulate(scenario).attrs
+        print(f"baseline flown on {label}: range {a['range_at_crossing_m']:.1f} m, height "
+              f"{a['height_at_crossing_m']:.1f} m at T_b = {a['crossing_time_s']:.3f} s (Cm_q {cmq:.4g} /rad)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=Path, required=True, help="folder of run_study.sh (study/, polar_*/)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs")
     args = parser.parse_args()
     study(args.runs, args.out)
-    comparison(polars(args.runs, args.out), args.out)
+    found = polars(args.runs, args.out)
+    comparison(found, args.out)
+    fly_baseline(args.out, found)
 
 
 if __name__ == "__main__":
