@@ -196,5 +196,6 @@ def test_report_script_ships_tables_and_figures(tmp_path):
                  "cfd3d_fields_baseline_coarse_8deg.png", "cfd3d_vs_builtin.png"):
         assert (out / name).is_file(), (name, p.stdout)
     assert "baseline_coarse alpha 8: 3-D RANS CL 0.4800" in p.stdout
-    assert (out / "data/cfd3d/polar_baseline_coarse_mirrored_table.csv").read_text().splitlines()[3] == "-8.0,-0.48,0.13,-0.0"
+    mirrored = (out / "data/cfd3d/polar_baseline_coarse_mirrored_table.csv").read_text().splitlines()
+    assert mirrored[3] == "-8.0,-0.48,0.13,-0.0"
     assert "baseline flown on built-in 3d: range 485.9 m, height 88.1 m" in p.stdout  # README, 2-D / 3-D question
