@@ -199,3 +199,34 @@ def test_report_script_ships_tables_and_figures(tmp_path):
     mirrored = (out / "data/cfd3d/polar_baseline_coarse_mirrored_table.csv").read_text().splitlines()
     assert mirrored[3] == "-8.0,-0.48,0.13,-0.0"
     assert "baseline flown on built-in 3d: range 485.9 m, height 88.1 m" in p.stdout  # README, 2-D / 3-D question
+
+
+def test_readme_3d_polar_and_flight_are_the_shipped_data():
+    """README, "3-D polar of the baseline": the table rows are the shipped
+    docs/data/cfd3d/polar_baseline_coarse.csv (four decimals), and the flight on its mirrored table
+    (docs/data/cfd3d/polar_baseline_coarse_mirrored_table.csv, the built-in 3-D model's pitch
+    damping) gives the README's range and height at T_b (0.1 m)."""
+    import csv
+    from pathlib import Path
+
+    import tailglide
+    from tailglide.flight.setup import resolve_aero
+
+    root = Path(__file__).resolve().parents[1]
+    data = root / "docs" / "data" / "cfd3d"
+    with open(data / "polar_baseline_coarse.csv") as fh:
+        rows = {float(r["alpha_deg"]): r for r in csv.DictReader(fh)}
+    readme = (root / "README.md").read_text()
+    for alpha in (0.0, 4.0, 8.0):
+        r = rows[alpha]
+        assert r["status"] == "converged"
+        values = [float(r[k]) for k in ("CL", "CD", "Cm")]
+        cells = " | ".join(f"{0.0 if abs(v) < 5e-5 else v:.4f}" for v in values)
+        assert f"| {alpha:g}° | {cells} |" in readme
+    assert rows[12.0]["status"] == "not converged"
+    sc = tailglide.load_scenario(root / "examples" / "paper_baseline.toml")
+    cmq = resolve_aero(sc.replace(aero={"span_model": "3d"}))[0].cmq_per_rad
+    table = data / "polar_baseline_coarse_mirrored_table.csv"
+    a = tailglide.simulate(sc.replace(aero={"source": "table", "table": str(table), "cmq_per_rad": cmq})).attrs
+    text = f"**{a['range_at_crossing_m']:.1f} m / {a['height_at_crossing_m']:.1f} m** on the 3-D RANS table"
+    assert text in " ".join(readme.split())
