@@ -230,3 +230,19 @@ def test_readme_3d_polar_and_flight_are_the_shipped_data():
     a = tailglide.simulate(sc.replace(aero={"source": "table", "table": str(table), "cmq_per_rad": cmq})).attrs
     text = f"**{a['range_at_crossing_m']:.1f} m / {a['height_at_crossing_m']:.1f} m** on the 3-D RANS table"
     assert text in " ".join(readme.split())
+
+
+def test_readme_3d_optimum_polar_is_the_shipped_data():
+    """README, "The paper's optimum": the rows are the shipped docs/data/cfd3d/polar_optimum_coarse.csv."""
+    import csv
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    with open(root / "docs" / "data" / "cfd3d" / "polar_optimum_coarse.csv") as fh:
+        rows = {float(r["alpha_deg"]): r for r in csv.DictReader(fh)}
+    readme = (root / "README.md").read_text()
+    for alpha in (0.0, 4.0, 8.0):
+        r = rows[alpha]
+        assert r["status"] == "converged"
+        cells = " | ".join(f"{float(r[k]):.4f}" for k in ("CL", "CD", "Cm"))
+        assert f"| {alpha:g}° | {cells} |" in readme
