@@ -12,6 +12,7 @@ from tailglide.cli import cfd as _cfd
 from tailglide.cli.app import count, numbers
 from tailglide.cli.cfd_options import (
     ALTITUDE,
+    DIMENSION,
     FARFIELD,
     ITERATIONS,
     PROCS,
@@ -28,7 +29,7 @@ from tailglide.errors import ScenarioError
 @_cfd._user_errors
 @numbers(lhs=count(1, 100_000), grid=count(1, 30), flow_points=count(1, 1000), altitude=ALTITUDE, seed=SEED,
          farfield=FARFIELD, procs=PROCS, max_iter=ITERATIONS, tolerance=TOLERANCE, window=ITERATIONS,
-         workers=count(1, 1024))
+         workers=count(1, 1024), dimension=DIMENSION)
 def campaign_command(
     out: Path = typer.Option(
         ..., "--out", "-o", help="Campaign directory (manifest, one folder per shape and case, samples.nc)."),
@@ -62,8 +63,9 @@ def campaign_command(
         1, "--workers", help="LocalCluster workers (cases at once), each with --procs MPI ranks."),
     resume: bool = typer.Option(
         False, "--resume", help="Continue the campaign in --out: run only the cases without a record."),
+    dimension: int = _cfd.DimOpt,
 ) -> None:
-    """A design of experiments over (L1, L2, alpha, V) as independent 2-D RANS cases on Dask; resumable.
+    """A design of experiments over (L1, L2, alpha, V) as independent 2-D (or 3-D) RANS cases on Dask; resumable.
 
     Writes OUT/samples.nc (the converged cases, in the samples format KrigingSurrogate.fit and
     `tailglide cfd mfk` read) and OUT/cases.csv (every case, its status and times)."""
@@ -78,6 +80,13 @@ def campaign_command(
     if len(chosen) != 1:
         raise CampaignError(f"design: {' and '.join(chosen) or 'none given'}; "
                             "allowed: exactly one of --shapes, --lhs, --full-grid")
+    from tailglide.cli.cfd3d import check_dimension
+
+    runner = None
+    if check_dimension(dimension) == 3:
+        from tailglide.cfd.campaign3d import OpenFoam3DRunner
+
+        runner = OpenFoam3DRunner()
     settings = Settings(level=level, farfield_chords=farfield, max_iterations=max_iter, tolerance=tolerance,
                         window=window, procs=procs)
     if shapes is not None:
@@ -119,8 +128,8 @@ def campaign_command(
 
     try:
         with ctrl_c_cancels() as cancelled, progress_bar("CFD cases") as progress:
-            ds = run_campaign(out, design, settings=settings, scheduler=scheduler, workers=workers, resume=resume,
-                              progress=progress, cancelled=cancelled, on_case=on_case)
+            ds = run_campaign(out, design, settings=settings, runner=runner, scheduler=scheduler, workers=workers,
+                              resume=resume, progress=progress, cancelled=cancelled, on_case=on_case)
     except (KeyboardInterrupt, Cancelled):
         typer.echo(f"interrupted: finished cases are kept in {out / 'records'}; run again with --resume", err=True)
         raise typer.Exit(code=130) from None
@@ -157,8 +166,9 @@ def _print_campaign(out: Path) -> None:
     Console(width=max(120, Console().width)).print(table)
 
 
-def high_fidelity_samples(dirs):
-    """CFD samples of campaign directories (``samples.nc``) and ``cfd run`` polars (``summary.json``), merged."""
+def high_fidelity_samples(dirs, dimension: int = 2):
+    """CFD samples of campaign directories (``samples.nc``) and ``cfd run`` polars (``summary.json``), merged;
+    every set must be of ``dimension`` (2-D per unit span, or 3-D whole tail: they are not the same quantity)."""
     from tailglide.cfd.campaign_data import merge_samples, polar_samples
     from tailglide.errors import CampaignError
     from tailglide.io import load_netcdf
@@ -172,12 +182,15 @@ def high_fidelity_samples(dirs):
         else:
             raise CampaignError(f"{d}: neither samples.nc (a finished `tailglide cfd campaign`) nor summary.json "
                                 "(`tailglide cfd run`); allowed: those directories")
+        got = int(sets[-1].attrs.get("dimension", 2))
+        if got != dimension:
+            raise CampaignError(f"{d}: {got}-D CFD samples; allowed with --dimension {dimension}: {dimension}-D ones")
     return merge_samples(sets)
 
 
 @_cfd.cfd_app.command("mfk")
 @_cfd._user_errors
-@numbers(lf_shapes=count(1, 100_000), lf_flow=count(1, 1000), n_start=count(1, 1000), seed=SEED)
+@numbers(lf_shapes=count(1, 100_000), lf_flow=count(1, 1000), n_start=count(1, 1000), seed=SEED, dimension=DIMENSION)
 def mfk_command(
     dirs: list[Path] = typer.Argument(
         ..., help="Campaign directories (samples.nc) and/or `cfd run` polar directories."),
@@ -187,24 +200,29 @@ def mfk_command(
     lf_flow: int = typer.Option(8, "--lf-flow-points", help="Conditions per built-in shape."),
     n_start: int = typer.Option(5, "--n-start", help="Starts of the hyper-parameter search."),
     seed: int = typer.Option(0, "--seed", help="Seed of the built-in design and the search."),
+    dimension: int = typer.Option(
+        2, "--dimension", "-d", help="2: 2-D CFD samples, built-in 2-D model; 3: 3-D CFD, built-in 3-D model."),
 ) -> None:
     """Multi-fidelity surrogate (SMT MFK): the built-in 2-D model (many points) + the CFD samples (few);
     prints the leave-one-shape-out error table of built-in alone, Kriging on CFD alone and MFK."""
+    from tailglide.cli.cfd3d import check_dimension
     from tailglide.io import save_text
     from tailglide.io.paths import check_output_file
     from tailglide.surrogate.multifidelity import MultiFidelitySurrogate, low_fidelity_samples
 
+    check_dimension(dimension)
     check_output_file(out, "--out", suffixes=(".nc",))
-    high = high_fidelity_samples(dirs)
+    high = high_fidelity_samples(dirs, dimension)
     from rich.console import Console
 
-    with Console(stderr=True).status(f"built-in (2-D) samples of {lf_shapes} shapes and the MFK fit"):
-        low = low_fidelity_samples(high, n_shapes=lf_shapes, flow_points=lf_flow, seed=seed)
+    mode = f"{dimension}d"
+    with Console(stderr=True).status(f"built-in ({mode}) samples of {lf_shapes} shapes and the MFK fit"):
+        low = low_fidelity_samples(high, n_shapes=lf_shapes, flow_points=lf_flow, seed=seed, span_model=mode)
         model = MultiFidelitySurrogate.fit(low, high, n_start=n_start, seed=seed)
     model.save(out)
     table = out.with_suffix(".md")
     save_text(table, str(model.errors) + "\n")
-    typer.echo(f"MFK: {low.sizes['sample']} built-in (2-D) + {high.sizes['sample']} CFD samples, inputs "
+    typer.echo(f"MFK: {low.sizes['sample']} built-in ({mode}) + {high.sizes['sample']} CFD samples, inputs "
                f"{', '.join(model.features.names)}; trained in {model.train_time_s:.1f} s")
     typer.echo(str(model.errors))
     typer.echo(f"wrote {out}, {table}")
