@@ -198,7 +198,7 @@ def test_report_script_ships_tables_and_figures(tmp_path):
     assert "baseline_coarse alpha 8: 3-D RANS CL 0.4800" in p.stdout
     mirrored = (out / "data/cfd3d/polar_baseline_coarse_mirrored_table.csv").read_text().splitlines()
     assert mirrored[3] == "-8.0,-0.48,0.13,-0.0"
-    assert "baseline flown on built-in 3d: range 485.9 m, height 88.1 m" in p.stdout  # README, 2-D / 3-D question
+    assert "baseline flown on built-in 3d: range 486.2 m, height 88.7 m" in p.stdout  # README, 2-D / 3-D question
 
 
 def test_readme_3d_polar_and_flight_are_the_shipped_data():
@@ -246,3 +246,29 @@ def test_readme_3d_optimum_polar_is_the_shipped_data():
         assert r["status"] == "converged"
         cells = " | ".join(f"{float(r[k]):.4f}" for k in ("CL", "CD", "Cm"))
         assert f"| {alpha:g}° | {cells} |" in readme
+
+
+def test_readme_like_for_like_builtin_3d_numbers():
+    """README, "3-D polar of the baseline": the built-in 3-D model with turbulent sections (like for
+    like with the fully turbulent RANS) at 4 and 8 deg, 60 m/s, 500 m, four decimals. May change
+    when the built-in model or its turbulent section tables change (regression values)."""
+    import math
+    from pathlib import Path
+
+    from tailglide.aero.builtin import builtin_aero
+    from tailglide.atmosphere import standard_atmosphere
+    from tailglide.geometry import DuctedTail
+
+    air = standard_atmosphere(500.0)
+    re = float(air.density_kg_m3 * 60.0 * 0.2 / air.dynamic_viscosity_pa_s)
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+
+    def coefficients(tail):
+        table = builtin_aero(tail, span_model="3d", transition="turbulent").table
+        return table.coefficients([math.radians(4.0), math.radians(8.0)], [re, re])
+
+    cl, cd, _ = coefficients(DuctedTail())
+    assert f"gives CL {cl[0]:.4f} / {cl[1]:.4f} and CD {cd[0]:.4f} / {cd[1]:.4f} at 4° / 8°" in readme
+    assert round(100 * (1 - cl[1] / 0.5371), 1) == 4.0  # "4.0 % below the fine level's 0.5371"
+    cl, _, _ = coefficients(DuctedTail(gap_m=0.389 * 0.2, stagger_m=-0.848 * 0.2))
+    assert f"for the paper's optimum CL {cl[0]:.4f} / {cl[1]:.4f}" in readme
