@@ -225,12 +225,27 @@ def write_case(case_dir: str | Path, walls: list[str], fs: Freestream, *, ref_po
     ``walls`` (patch names, which may come from a campaign folder on resume) must be plain OpenFOAM
     words, so that nothing read from disk can add an entry or a directive to the dictionaries.
     """
+    return write_case_files(case_dir, walls, fs, function_objects(walls, fs, ref_point, thickness_m),
+                            numerics=numerics, velocity=fs.velocity, side_patch=SIDE_PATCH_2D, walls_resolved=True)
+
+
+#: The 2-D slab's front and back faces (one cell thick: no flow normal to them).
+SIDE_PATCH_2D = "    frontAndBack\n    {\n        type            empty;\n    }\n"
+
+
+def write_case_files(case_dir: str | Path, walls: list[str], fs: Freestream, function_objects_text: str, *,
+                     numerics: Numerics, velocity, side_patch: str, walls_resolved: bool) -> Path:
+    """The case files of the 2-D and the 3-D case: they differ in the function objects, the inflow
+    vector, the patch besides the walls and the far field (``side_patch``, an OpenFOAM boundary
+    entry), and the wall treatment: ``walls_resolved`` (y+ ~ 1: k = 0 on the walls,
+    ``nutLowReWallFunction``) or wall functions in the log layer (``kqRWallFunction``,
+    ``nutkWallFunction``); omega has ``omegaWallFunction`` in both (it blends the two limits)."""
     case = Path(case_dir)
     check_words("walls", walls)
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
-    write_control_dict(case, numerics.max_iterations, function_objects(walls, fs, ref_point, thickness_m))
-    _write_fields(case, walls, fs)
+    write_control_dict(case, numerics.max_iterations, function_objects_text)
+    _write_fields(case, walls, fs, velocity, side_patch, walls_resolved)
     save_text(case / "constant" / "transportProperties",
               _foam_header("dictionary", "transportProperties", "constant")
               + f"transportModel  Newtonian;\nnu              {fs.kinematic_viscosity_m2_s:.10g};\n")
@@ -241,41 +256,46 @@ def write_case(case_dir: str | Path, walls: list[str], fs: Freestream, *, ref_po
     save_text(case / "system" / "fvSchemes", _foam_header("dictionary", "fvSchemes", "system") + FV_SCHEMES)
     save_text(case / "system" / "fvSolution",
               _foam_header("dictionary", "fvSolution", "system") + _fv_solution(numerics))
+    n = max(1, numerics.n_procs)
     save_text(case / "system" / "decomposeParDict",
               _foam_header("dictionary", "decomposeParDict", "system")
-              + f"numberOfSubdomains {max(1, numerics.n_procs)};\nmethod          hierarchical;\n\n"
-              f"coeffs\n{{\n    n               ({max(1, numerics.n_procs)} 1 1);\n    order           xyz;\n}}\n")
+              + f"numberOfSubdomains {n};\nmethod          hierarchical;\n\n"
+              f"coeffs\n{{\n    n               ({n} 1 1);\n    order           xyz;\n}}\n")  # Debian: no scotch
     return case
 
 
-def _write_fields(case: Path, walls: list[str], fs: Freestream) -> None:
+def _write_fields(case: Path, walls: list[str], fs: Freestream, velocity, side_patch: str,
+                  walls_resolved: bool) -> None:
     k, omega = fs.k_m2_s2, fs.omega_1_s
     nut = fs.viscosity_ratio * fs.kinematic_viscosity_m2_s
 
     def field(name: str, cls: str, dims: str, internal: str, wall_bc: str, far_bc: str) -> None:
         walls_text = "".join(f"    {w}\n    {{\n{wall_bc}    }}\n" for w in walls)
         text = (_foam_header(cls, name, "0") + f"dimensions      {dims};\n\ninternalField   uniform {internal};\n\n"
-                f"boundaryField\n{{\n{walls_text}    farfield\n    {{\n{far_bc}    }}\n"
-                "    frontAndBack\n    {\n        type            empty;\n    }\n}\n")
+                f"boundaryField\n{{\n{walls_text}    farfield\n    {{\n{far_bc}    }}\n{side_patch}}}\n")
         save_text(case / "0" / name, text)
 
-    u = _vec(fs.velocity)
+    u = _vec(velocity)
+    if walls_resolved:
+        k_wall = "        type            fixedValue;\n        value           uniform 1e-14;\n"
+        nut_wall = "        type            nutLowReWallFunction;\n        value           uniform 0;\n"
+    else:
+        k_wall = f"        type            kqRWallFunction;\n        value           uniform {k:.10g};\n"
+        nut_wall = "        type            nutkWallFunction;\n        value           uniform 0;\n"
     field("U", "volVectorField", "[0 1 -1 0 0 0 0]", u, "        type            noSlip;\n",
           f"        type            freestreamVelocity;\n        freestreamValue uniform {u};\n"
           f"        value           uniform {u};\n")
     field("p", "volScalarField", "[0 2 -2 0 0 0 0]", "0", "        type            zeroGradient;\n",
           "        type            freestreamPressure;\n        freestreamValue uniform 0;\n"
           "        value           uniform 0;\n")
-    field("k", "volScalarField", "[0 2 -2 0 0 0 0]", f"{k:.10g}",
-          "        type            fixedValue;\n        value           uniform 1e-14;\n",
+    field("k", "volScalarField", "[0 2 -2 0 0 0 0]", f"{k:.10g}", k_wall,
           f"        type            inletOutlet;\n        inletValue      uniform {k:.10g};\n"
           f"        value           uniform {k:.10g};\n")
     field("omega", "volScalarField", "[0 0 -1 0 0 0 0]", f"{omega:.10g}",
           f"        type            omegaWallFunction;\n        value           uniform {omega:.10g};\n",
           f"        type            inletOutlet;\n        inletValue      uniform {omega:.10g};\n"
           f"        value           uniform {omega:.10g};\n")
-    field("nut", "volScalarField", "[0 2 -1 0 0 0 0]", f"{nut:.10g}",
-          "        type            nutLowReWallFunction;\n        value           uniform 0;\n",
+    field("nut", "volScalarField", "[0 2 -1 0 0 0 0]", f"{nut:.10g}", nut_wall,
           "        type            calculated;\n        value           uniform 0;\n")
 
 

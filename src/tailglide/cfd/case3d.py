@@ -23,16 +23,11 @@ import math
 from pathlib import Path
 
 from tailglide.cfd.case import (
-    FV_SCHEMES,
     Freestream,
     Numerics,
-    _foam_header,
-    _fv_solution,
-    check_words,
-    write_control_dict,
+    write_case_files,
 )
 from tailglide.geometry import DuctedTail
-from tailglide.io import save_text
 
 
 def velocity3d(fs: Freestream) -> tuple[float, float, float]:
@@ -135,56 +130,11 @@ def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail) -> st
 
 def write_case3d(case_dir: str | Path, walls: list[str], fs: Freestream, tail: DuctedTail, *,
                  numerics: Numerics = Numerics()) -> Path:
-    """Write ``0/``, ``constant/`` (not the mesh) and ``system/`` of the half-model case."""
-    case = Path(case_dir)
-    check_words("walls", walls)
-    for sub in ("0", "constant", "system"):
-        (case / sub).mkdir(parents=True, exist_ok=True)
-    write_control_dict(case, numerics.max_iterations, function_objects3d(walls, fs, tail))
-    _write_fields3d(case, walls, fs)
-    save_text(case / "constant" / "transportProperties",
-              _foam_header("dictionary", "transportProperties", "constant")
-              + f"transportModel  Newtonian;\nnu              {fs.kinematic_viscosity_m2_s:.10g};\n")
-    save_text(case / "constant" / "turbulenceProperties",
-              _foam_header("dictionary", "turbulenceProperties", "constant")
-              + "simulationType  RAS;\n\nRAS\n{\n    RASModel        kOmegaSST;\n    turbulence      on;\n"
-              "    printCoeffs     on;\n}\n")
-    save_text(case / "system" / "fvSchemes", _foam_header("dictionary", "fvSchemes", "system") + FV_SCHEMES)
-    save_text(case / "system" / "fvSolution", _foam_header("dictionary", "fvSolution", "system")
-              + _fv_solution(numerics))
-    n = max(1, numerics.n_procs)
-    save_text(case / "system" / "decomposeParDict", _foam_header("dictionary", "decomposeParDict", "system")
-              + f"numberOfSubdomains {n};\nmethod          hierarchical;\n\n"
-              f"coeffs\n{{\n    n               ({n} 1 1);\n    order           xyz;\n}}\n")  # Debian: no scotch
-    return case
+    """Write ``0/``, ``constant/`` (not the mesh) and ``system/`` of the half-model case (the
+    mid-span plane a ``symmetryPlane``; wall functions: the first cell in the log layer)."""
+    return write_case_files(case_dir, walls, fs, function_objects3d(walls, fs, tail), numerics=numerics,
+                            velocity=velocity3d(fs), side_patch=SYMMETRY_PATCH, walls_resolved=False)
 
 
-def _write_fields3d(case: Path, walls: list[str], fs: Freestream) -> None:
-    k, omega = fs.k_m2_s2, fs.omega_1_s
-    nut = fs.viscosity_ratio * fs.kinematic_viscosity_m2_s
-
-    def field(name: str, cls: str, dims: str, internal: str, wall_bc: str, far_bc: str) -> None:
-        walls_text = "".join(f"    {w}\n    {{\n{wall_bc}    }}\n" for w in walls)
-        text = (_foam_header(cls, name, "0") + f"dimensions      {dims};\n\ninternalField   uniform {internal};\n\n"
-                f"boundaryField\n{{\n{walls_text}    farfield\n    {{\n{far_bc}    }}\n"
-                "    symmetry\n    {\n        type            symmetryPlane;\n    }\n}\n")
-        save_text(case / "0" / name, text)
-
-    u = _vec(velocity3d(fs))
-    field("U", "volVectorField", "[0 1 -1 0 0 0 0]", u, "        type            noSlip;\n",
-          f"        type            freestreamVelocity;\n        freestreamValue uniform {u};\n"
-          f"        value           uniform {u};\n")
-    field("p", "volScalarField", "[0 2 -2 0 0 0 0]", "0", "        type            zeroGradient;\n",
-          "        type            freestreamPressure;\n        freestreamValue uniform 0;\n"
-          "        value           uniform 0;\n")
-    field("k", "volScalarField", "[0 2 -2 0 0 0 0]", f"{k:.10g}",
-          f"        type            kqRWallFunction;\n        value           uniform {k:.10g};\n",
-          f"        type            inletOutlet;\n        inletValue      uniform {k:.10g};\n"
-          f"        value           uniform {k:.10g};\n")
-    field("omega", "volScalarField", "[0 0 -1 0 0 0 0]", f"{omega:.10g}",
-          f"        type            omegaWallFunction;\n        value           uniform {omega:.10g};\n",
-          f"        type            inletOutlet;\n        inletValue      uniform {omega:.10g};\n"
-          f"        value           uniform {omega:.10g};\n")
-    field("nut", "volScalarField", "[0 2 -1 0 0 0 0]", f"{nut:.10g}",
-          "        type            nutkWallFunction;\n        value           uniform 0;\n",
-          "        type            calculated;\n        value           uniform 0;\n")
+#: The mid-span plane of the half model.
+SYMMETRY_PATCH = "    symmetry\n    {\n        type            symmetryPlane;\n    }\n"
