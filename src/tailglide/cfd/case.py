@@ -225,6 +225,7 @@ def write_case(case_dir: str | Path, walls: list[str], fs: Freestream, *, ref_po
     ``walls`` (patch names, which may come from a campaign folder on resume) must be plain OpenFOAM
     words, so that nothing read from disk can add an entry or a directive to the dictionaries.
     """
+    check_words("walls", walls)  # before anything is built from them
     return write_case_files(case_dir, walls, fs, function_objects(walls, fs, ref_point, thickness_m),
                             numerics=numerics, velocity=fs.velocity, side_patch=SIDE_PATCH_2D, walls_resolved=True)
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from tailglide.cfd.case import (
     Freestream,
     Numerics,
+    check_words,
     write_case_files,
 )
 from tailglide.geometry import DuctedTail
@@ -132,6 +133,7 @@ def write_case3d(case_dir: str | Path, walls: list[str], fs: Freestream, tail: D
                  numerics: Numerics = Numerics()) -> Path:
     """Write ``0/``, ``constant/`` (not the mesh) and ``system/`` of the half-model case (the
     mid-span plane a ``symmetryPlane``; wall functions: the first cell in the log layer)."""
+    check_words("walls", walls)  # before anything is built from them
     return write_case_files(case_dir, walls, fs, function_objects3d(walls, fs, tail), numerics=numerics,
                             velocity=velocity3d(fs), side_patch=SYMMETRY_PATCH, walls_resolved=False)
 
