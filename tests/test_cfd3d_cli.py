@@ -110,6 +110,10 @@ def test_readme_3d_numbers_are_the_shipped_data():
     assert f"| {float(ext['CL']):.4f}, {gci['CL'].replace(' ', ' ')} |" in readme
     assert f"not converged (GCI {float(gci['CD'].split()[0]):.0f} %)" in readme
     assert f"the 5 mm plates carry {float(rows['fine']['CD plate']):.3f}" in " ".join(readme.split())
+    # the reference-area table of "Built-in aerodynamics, and the 2-D / 3-D question": the fine level
+    fine = rows["fine"]
+    assert f"drag not mesh-converged) | {float(fine['CL']):.4f} | {float(fine['CD']):.4f} |" in readme
+    assert f"settles the lift: {float(fine['CL']):.3f} at 8°" in " ".join(readme.split())
 
 
 def test_campaign_with_an_unreachable_cluster_writes_nothing(tmp_path):
