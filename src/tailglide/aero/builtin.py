@@ -132,7 +132,7 @@ def _build(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
 
 
 def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
-    from tailglide.aero.panel import isolated_lift_slope_per_rad, solve_elements
+    from tailglide.aero.panel import solve_elements
     from tailglide.aero.sections import section_polar
 
     c, b = tail.chord_m, tail.span_m
@@ -142,10 +142,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     qc = tail.quarter_chord_points_m()
 
     pair = solve_elements(contours, alpha, chords_m=(c, c), moment_points_m=qc)
-    iso_contour = contours[0] - contours[0][0] + np.array([c, 0.0])  # any placement
-    a_iso = isolated_lift_slope_per_rad(iso_contour, c)
-    iso = solve_elements([iso_contour], np.array([0.0]), chords_m=(c,),
-                         moment_points_m=[iso_contour[0] - np.array([0.75 * c, 0.0])])
+    iso, a_iso = _isolated_section(tail.airfoil, c, PANELS_PER_SIDE)
     alpha0 = -float(iso.cl[0, 0]) / a_iso  # zero-lift angle of the section
 
     if span_model == "3d":
@@ -200,6 +197,22 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
                        transition)
+
+
+@lru_cache(maxsize=16)
+def _isolated_section(airfoil: str, chord_m: float, n_per_side: int):
+    """The isolated section's panel solution at alpha = 0 (moment about its quarter chord) and its
+    inviscid lift slope [1/rad]: the same for every shape of one airfoil and chord, so solved once."""
+    from tailglide.aero.panel import isolated_lift_slope_per_rad, solve_elements
+    from tailglide.geometry import Naca4
+
+    c = chord_m
+    unit = Naca4.from_code(airfoil).coordinates(n_per_side)
+    contour = unit * c - unit[0] * c + np.array([c, 0.0])  # trailing edge at (c, 0)
+    a_iso = isolated_lift_slope_per_rad(contour, c)
+    iso = solve_elements([contour], np.array([0.0]), chords_m=(c,),
+                         moment_points_m=[contour[0] - np.array([0.75 * c, 0.0])])
+    return iso, a_iso
 
 
 def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:
