@@ -38,6 +38,8 @@ from typing import Sequence
 
 import numpy as np
 
+from tailglide.aero.influence import panel_normal_influence
+
 MIN_POINTS = 8  # fewest contour points (seven panels) per element
 #: Smallest included angle [deg] between the first and last panels. Below it the two trailing-
 #: edge panels nearly coincide, their tangency equations almost repeat and the Kutta condition no
@@ -215,7 +217,7 @@ def _solve_base(nodes: list[np.ndarray]) -> list[np.ndarray]:
     starts = np.concatenate([c[:-1] for c in nodes])
     ends = np.concatenate([c[1:] for c in nodes])
     n_pan = starts.shape[0]
-    a_start, a_end, normal = _normal_influence(starts, ends)
+    a_start, a_end, normal = panel_normal_influence(starts, ends)  # compiled _normal_influence
     mat = np.zeros((n_pan + n_elem, n_pan + n_elem))
     rhs = np.zeros((n_pan + n_elem, 2))
     rhs[:n_pan] = -normal  # tangency: A gamma = -V . n for V = (1, 0) and (0, 1)

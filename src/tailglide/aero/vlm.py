@@ -36,6 +36,8 @@ from numbers import Integral
 
 import numpy as np
 
+from tailglide.aero.influence import horseshoe_normal_matrix, horseshoe_velocity
+
 __all__ = ["BoxWingResult", "Lattice", "box_lattice", "box_wing", "flat_wing_lattice", "induced_velocity_matrix",
            "planar_wing", "solve_onsets"]
 
@@ -215,9 +217,7 @@ def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate):
     core = CORE_FRACTION * max(chord, span, *(abs(z) for _, z in elements))
     a, b, cp, nrm, part, mid = _lattice(chord, span, elements, plates, n_chord, n_span, n_plate)
     n_el, area = len(elements), chord * span
-    aic = np.empty((a.shape[0], a.shape[0]))                # normal velocity at control points
-    for rows, u, v, w in _horseshoe_blocks(cp, a, b, core):
-        aic[rows] = u * nrm[rows, 0:1] + v * nrm[rows, 1:2] + w * nrm[rows, 2:3]
+    aic = horseshoe_normal_matrix(cp, nrm, a, b, core)      # normal velocity at control points
     gamma = np.linalg.solve(aic, -nrm[:, 2])               # V_inf . n = alpha * n_z
     dl = b - a
     lift = np.array([2.0 * np.sum(gamma[part == k] * dl[part == k, 1]) / area for k in range(n_el)])
@@ -225,9 +225,7 @@ def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate):
 
     # Near field: v on each bound segment (at its control station) from every vortex except the
     # segment itself; drag rho Gamma (v x dl)_x.
-    vel = np.empty((3, a.shape[0]))
-    for rows, u, v, w in _horseshoe_blocks(mid, a, b, core):
-        vel[:, rows] = u @ gamma, v @ gamma, w @ gamma
+    vel = horseshoe_velocity(mid, a, b, core, gamma)
     cd_near = 2.0 * np.sum(gamma * (vel[1] * dl[:, 2] - vel[2] * dl[:, 1])) / area
 
     # Trefftz plane, per strip (its chordwise panels project onto one segment): 2-D vortices +G
