@@ -148,7 +148,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     if span_model == "3d":
         from tailglide.aero.vlm import box_wing
 
-        box = box_wing(c, b, tail.gap_m, tail.stagger_m, side_plates=True)
+        box = box_wing(c, b, tail.gap_m, tail.stagger_m, side_plates=True, near_field=False)
         kappa, k_induced = np.asarray(box.span_factor, dtype=float), float(box.induced_drag_factor)
     else:
         kappa, k_induced = np.ones(2), 0.0
@@ -164,31 +164,30 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
 
     polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size
-    cl_tot, cd_tot, cm_tot = (np.empty((n_re, n_a)) for _ in range(3))
-    el_cl, el_cd = np.empty((n_re, n_a, 2)), np.empty((n_re, n_a, 2))
     sa, ca = np.sin(alpha), np.cos(alpha)
     lift_dir = np.stack([-sa, ca], axis=-1)  # tail frame (x aft, z up)
     drag_dir = np.stack([ca, sa], axis=-1)
     plate_x = 0.25 * c  # centroid of the side plates, aft of the reference point
-    for j, re in enumerate(reynolds):
-        cl_v, cd_v, cm_v = polar.coefficients(alpha_eff.ravel(), np.full(alpha_eff.size, re))
-        cl_v, cd_v, cm_v = (v.reshape(alpha_eff.shape) for v in (cl_v, cd_v, cm_v))
-        lift = cl_v  # on own area S_i = b c = S
-        if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
-            fade = np.clip((polar.alpha_stall_rad(re) - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
-            cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
-        drag = cd_v + k_induced * lift.sum(axis=1, keepdims=True) * lift  # sums to cd + k CL^2
-        moment = cm_v + cm_interference
-        for i in range(2):
-            force = lift[:, i, None] * lift_dir + drag[:, i, None] * drag_dir
-            r = qc[i] / c
-            moment[:, i] += r[1] * force[:, 0] - r[0] * force[:, 1]
-        cd_plates = side_plate_cd(tail, re) if span_model == "3d" else 0.0
-        cl_tot[j] = lift.sum(axis=1)
-        cd_tot[j] = drag.sum(axis=1) + cd_plates
-        # plate friction acts along the airspeed at the plates' centroid (plate_x, 0)
-        cm_tot[j] = moment.sum(axis=1) - (plate_x / c) * cd_plates * sa
-        el_cl[j], el_cd[j] = lift, drag
+    # every Reynolds number at once: axes (Re, alpha, element)
+    cl_v, cd_v, cm_v = polar.coefficients(alpha_eff[None], reynolds[:, None, None])
+    lift = cl_v  # on own area S_i = b c = S
+    if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
+        stall = _stall_angles_rad(tail.airfoil, transition, reynolds)
+        fade = np.clip((stall[:, None, None] - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
+        cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
+    drag = cd_v + k_induced * lift.sum(axis=2, keepdims=True) * lift  # sums to cd + k CL^2
+    moment = cm_v + cm_interference
+    for i in range(2):
+        force = lift[:, :, i, None] * lift_dir + drag[:, :, i, None] * drag_dir
+        r = qc[i] / c
+        moment[:, :, i] += r[1] * force[..., 0] - r[0] * force[..., 1]
+    cd_plates = (np.array([side_plate_cd(tail, re) for re in reynolds]) if span_model == "3d"
+                 else np.zeros(n_re))[:, None]
+    cl_tot = lift.sum(axis=2)
+    cd_tot = drag.sum(axis=2) + cd_plates
+    # plate friction acts along the airspeed at the plates' centroid (plate_x, 0)
+    cm_tot = moment.sum(axis=2) - (plate_x / c) * cd_plates * sa
+    el_cl, el_cd = lift, drag
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
         moment_reference_m=np.zeros(2),
@@ -213,6 +212,20 @@ def _isolated_section(airfoil: str, chord_m: float, n_per_side: int):
     iso = solve_elements([contour], np.array([0.0]), chords_m=(c,),
                          moment_points_m=[contour[0] - np.array([0.75 * c, 0.0])])
     return iso, a_iso
+
+
+def _stall_angles_rad(airfoil: str, transition: str, reynolds: np.ndarray) -> np.ndarray:
+    """The section's stall angle at each of the table's Reynolds numbers [rad] (the same for every
+    shape of one airfoil: kept)."""
+    return np.array(_stall_angles_cached(airfoil, transition, tuple(float(re) for re in reynolds)))
+
+
+@lru_cache(maxsize=8)
+def _stall_angles_cached(airfoil: str, transition: str, reynolds: tuple) -> tuple:
+    from tailglide.aero.sections import section_polar
+
+    polar = section_polar(airfoil, transition)
+    return tuple(polar.alpha_stall_rad(re) for re in reynolds)
 
 
 def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:

@@ -44,7 +44,7 @@ def span_mapping(tail: DuctedTail) -> dict:
     equiv = np.column_stack([np.interp(eff3[:, i], eff2[:, i], alpha) for i in range(2)])
     from tailglide.aero.vlm import box_wing
 
-    box = box_wing(tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m, side_plates=True)
+    box = box_wing(tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m, side_plates=True, near_field=False)
     return {"kappa": np.asarray(three.span_factor, dtype=float), "k_induced": float(box.induced_drag_factor),
             "alpha_rad": alpha, "alpha2d_rad": equiv}
 

@@ -68,7 +68,8 @@ class BoxWingResult:
         k in ``CDi = k * CL_total**2`` (Trefftz plane), ``CL_total`` the sum of both elements'
         lift on S = b*c.
     induced_drag_factor_near_field : float
-        Same k from Kutta-Joukowski on the bound segments (check of the Trefftz value).
+        Same k from Kutta-Joukowski on the bound segments (check of the Trefftz value); NaN
+        when :func:`box_wing` was called with ``near_field=False``.
     lift_slope_total_per_rad : float
         dCL_total/dalpha on S = b*c (sum of the element slopes) [1/rad].
     side_force_slope_per_rad : float
@@ -212,7 +213,7 @@ def _lift_slopes_2d(chord, elements, n_chord):
     return 2.0 * gamma.reshape(len(elements), n_chord).sum(axis=1) / chord
 
 
-def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate):
+def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate, near_field=True):
     """Solve the lattice for unit alpha; returns the fields of :class:`BoxWingResult`."""
     core = CORE_FRACTION * max(chord, span, *(abs(z) for _, z in elements))
     a, b, cp, nrm, part, mid = _lattice(chord, span, elements, plates, n_chord, n_span, n_plate)
@@ -225,8 +226,10 @@ def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate):
 
     # Near field: v on each bound segment (at its control station) from every vortex except the
     # segment itself; drag rho Gamma (v x dl)_x.
-    vel = horseshoe_velocity(mid, a, b, core, gamma)
-    cd_near = 2.0 * np.sum(gamma * (vel[1] * dl[:, 2] - vel[2] * dl[:, 1])) / area
+    cd_near = np.nan
+    if near_field:
+        vel = horseshoe_velocity(mid, a, b, core, gamma)
+        cd_near = 2.0 * np.sum(gamma * (vel[1] * dl[:, 2] - vel[2] * dl[:, 1])) / area
 
     # Trefftz plane, per strip (its chordwise panels project onto one segment): 2-D vortices +G
     # at the strip's b end, -G at its a end; D = rho sum G (v_T / 2 x ds)_x, v_T the far-wake wash.
@@ -279,6 +282,7 @@ def box_wing(
     n_chord: int = 8,
     n_span: int = 16,
     n_plate: int = 8,
+    near_field: bool = True,
 ) -> BoxWingResult:
     """Lift slopes, span factors and induced drag of the two-element (box) wing.
 
@@ -299,6 +303,9 @@ def box_wing(
         Spanwise panels per element (cosine spacing), >= 2.
     n_plate : int
         Vertical panels per side plate (cosine spacing), >= 1; unused without plates.
+    near_field : bool
+        Also compute ``induced_drag_factor_near_field`` (a check of the Trefftz value, as costly
+        as the influence matrix); ``False`` leaves it NaN.
 
     Returns
     -------
@@ -320,7 +327,7 @@ def box_wing(
     # (leading-edge x, z) of the upper and lower element, DuctedTail convention.
     elements = [(-0.5 * stagger - 0.25 * chord, 0.5 * gap),
                 (0.5 * stagger - 0.25 * chord, -0.5 * gap)]
-    fields = _analyse(chord, span, elements, plates, n_chord, n_span, n_plate)
+    fields = _analyse(chord, span, elements, plates, n_chord, n_span, n_plate, bool(near_field))
     fields["lift_slope_2d_per_rad"] = _lift_slopes_2d(chord, elements, n_chord)
     fields["span_factor"] = fields["lift_slope_3d_per_rad"] / fields["lift_slope_2d_per_rad"]
     for value in fields.values():
