@@ -18,7 +18,9 @@ this times the searches, not a surrogate's accuracy), in this process.
 4. Four variables, (L1, L2) and the release (V1 in [40, 80] m/s, theta0 in [0, 12] deg): DE
    against grids of n = 2, 4, 6 parts (81 to 2401 designs): the grid's cost grows as (n + 1)^4.
 5. The cost of one design, flown on a Kriging surrogate (the paper's route) against the built-in
-   model.
+   model, and the built-in design's cost and table build against the code of ``--baseline-rev``
+   (default: the commit before the table build was made fast), run from a copy of that revision's
+   ``src`` in a subprocess, on the same shapes in the same run.
 
 Numbers are from one run; the load average is printed, since other processes slow every figure.
 """
@@ -90,7 +92,68 @@ def compare(label, sc, grids, accuracy_m):
     return matched
 
 
-def design_cost():
+#: The commit before the built-in table build was made fast (NumPy influence matrices, the
+#: isolated section solved per shape, threadpoolctl rescanned per build).
+BASELINE_REV = "c2bccd9"
+
+_COST_SCRIPT = """
+import json, sys, time, warnings
+import numpy as np
+warnings.simplefilter("ignore")
+from tailglide.aero.builtin import builtin_aero
+from tailglide.config import load_scenario
+from tailglide.studies.optimize.problem import DesignProblem
+from tailglide.studies.optimize.run import Evaluator, _archive
+example, x = sys.argv[1], np.array(json.loads(sys.argv[2]))
+sc = load_scenario(example).replace(optimize={"surrogate_shapes": 0})
+problem = DesignProblem.from_scenario(sc)
+ev = Evaluator(_archive(problem, None, False))
+ev(x[:2])
+t0 = time.perf_counter()
+ev(x[2:])
+design = (time.perf_counter() - t0) / (x.shape[0] - 2)
+tails = [problem.design_scenario(xi).shape.tail() for xi in x[2:]]
+t0 = time.perf_counter()
+for tail in tails:
+    builtin_aero(tail, span_model=sc.aero.span_model, use_cache=False)
+print(json.dumps([design, (time.perf_counter() - t0) / len(tails)]))
+"""
+
+
+def cost_in_subprocess(src, x):
+    """(design cost, table build) [s] of the code in ``src`` (a ``src`` folder) on the shapes ``x``,
+    in a fresh process with its own table cache."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+
+    example = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "paper_optimization.toml")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "PYTHONPATH": src, "TAILGLIDE_CACHE_DIR": cache}
+        out = subprocess.run([sys.executable, "-c", _COST_SCRIPT, example, json.dumps(x.tolist())], env=env,
+                             check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def baseline_src(rev):
+    """``src`` of revision ``rev`` of this repository, extracted once into the temporary folder (its
+    compiled kernels are cached there between runs)."""
+    import subprocess
+    import tempfile
+
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    full = subprocess.run(["git", "-C", root, "rev-parse", rev], check=True, capture_output=True,
+                          text=True).stdout.strip()
+    dest = os.path.join(tempfile.gettempdir(), f"tailglide-baseline-{full[:12]}")
+    if not os.path.isdir(os.path.join(dest, "src")):
+        os.makedirs(dest, exist_ok=True)
+        archive = subprocess.run(["git", "-C", root, "archive", full, "src"], check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", dest], input=archive, check=True)
+    return os.path.join(dest, "src")
+
+
+def design_cost(baseline_rev=BASELINE_REV):
     from tailglide.studies.optimize.infill import surrogate_bounds
     from tailglide.surrogate import doe
     from tailglide.surrogate.kriging import KrigingSurrogate
@@ -138,6 +201,15 @@ def design_cost():
           f"{1e3 * base:.1f} ms now the built-in table alone takes {1e3 * table:.1f} ms (load average "
           f"{os.getloadavg()[0]:.1f})")
     print(f"  (surrogate training, 480 samples: {t_fit:.1f} s, i.e. {t_fit / base:.0f} built-in designs)")
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src")
+    old_design, old_table = cost_in_subprocess(baseline_src(baseline_rev), x)
+    new_design, new_table = cost_in_subprocess(src, x)
+    print(f"built-in model, fresh processes, this code against {baseline_rev} (load average {os.getloadavg()[0]:.1f}):")
+    print(f"  one design: {1e3 * old_design:6.1f} ms before, {1e3 * new_design:6.1f} ms now "
+          f"({old_design / new_design:.2f}x faster)")
+    print(f"  its table:  {1e3 * old_table:6.1f} ms before, {1e3 * new_table:6.1f} ms now "
+          f"({old_table / new_table:.2f}x faster); the table's share {old_table / old_design:.0%} before, "
+          f"{new_table / new_design:.0%} now")
 
 
 def main() -> None:
@@ -145,6 +217,8 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="deterministic objective only, grids up to 32")
     parser.add_argument("--accuracy", type=float, default=0.5, help="equal accuracy: grid best within this of DE [m]")
     parser.add_argument("--cases", default=None, help="comma-separated subset of det, robust, 4d, cost")
+    parser.add_argument("--baseline-rev", default=BASELINE_REV,
+                        help="git revision whose built-in table build the cost case compares with")
     args = parser.parse_args()
     cases = set(args.cases.split(",")) if args.cases else ({"det", "cost"} if args.quick else {"det", "robust", "4d",
                                                                                                "cost"})
@@ -163,7 +237,7 @@ def main() -> None:
                 scenario(speed_min_m_s=40.0, speed_max_m_s=80.0, posture_min_deg=0.0, posture_max_deg=12.0), [2, 4, 6],
                 args.accuracy)
     if "cost" in cases:
-        design_cost()
+        design_cost(args.baseline_rev)
 
 
 if __name__ == "__main__":

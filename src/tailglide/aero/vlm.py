@@ -213,13 +213,48 @@ def _lift_slopes_2d(chord, elements, n_chord):
     return 2.0 * gamma.reshape(len(elements), n_chord).sum(axis=1) / chord
 
 
+def _mirror_half(part, n_el, n_chord, n_span):
+    """Panels of the half y > 0 (wing strips of the right half, the right plate) and, for each, its
+    mirror image in y = 0 and the sign of the mirror's circulation in a flow symmetric in y: +1 on
+    the wings (the mirror's bound segment runs the mirror way, +y), -1 on the plates (both plates'
+    segments run downwards). ``None`` for an odd number of strips (a strip on y = 0)."""
+    if n_span % 2:
+        return None
+    half, mirror, sign = [], [], []
+    for k in range(n_el):
+        idx = np.flatnonzero(part == k).reshape(n_chord, n_span)
+        half.append(idx[:, n_span // 2:].ravel())
+        mirror.append(idx[:, n_span // 2 - 1::-1].ravel())
+        sign.append(np.ones(half[-1].size))
+    if part.max() > n_el - 1:  # the right plate (part n_el) mirrors onto the left one
+        half.append(np.flatnonzero(part == n_el))
+        mirror.append(np.flatnonzero(part == n_el + 1))
+        sign.append(-np.ones(half[-1].size))
+    return np.concatenate(half), np.concatenate(mirror), np.concatenate(sign)
+
+
+def _solve_symmetric(cp, nrm, a, b, core, part, n_el, n_chord, n_spa):
+    """Circulations of the lattice at unit alpha. The lattice and the flow are symmetric in y, so
+    the circulations of mirror panels are equal (opposite on the plates): half the unknowns, the
+    mirror's columns folded in (one eighth of the full solve; equal to it to rounding)."""
+    halves = _mirror_half(part, n_el, n_chord, n_spa)
+    if halves is None:
+        aic = horseshoe_normal_matrix(cp, nrm, a, b, core)  # normal velocity at control points
+        return np.linalg.solve(aic, -nrm[:, 2])             # V_inf . n = alpha * n_z
+    half, mirror, sign = halves
+    rows = horseshoe_normal_matrix(cp[half], nrm[half], a, b, core)
+    g = np.linalg.solve(rows[:, half] + sign * rows[:, mirror], -nrm[half, 2])
+    gamma = np.empty(a.shape[0])
+    gamma[half], gamma[mirror] = g, sign * g
+    return gamma
+
+
 def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate, near_field=True):
     """Solve the lattice for unit alpha; returns the fields of :class:`BoxWingResult`."""
     core = CORE_FRACTION * max(chord, span, *(abs(z) for _, z in elements))
     a, b, cp, nrm, part, mid = _lattice(chord, span, elements, plates, n_chord, n_span, n_plate)
     n_el, area = len(elements), chord * span
-    aic = horseshoe_normal_matrix(cp, nrm, a, b, core)      # normal velocity at control points
-    gamma = np.linalg.solve(aic, -nrm[:, 2])               # V_inf . n = alpha * n_z
+    gamma = _solve_symmetric(cp, nrm, a, b, core, part, n_el, n_chord, n_span)
     dl = b - a
     lift = np.array([2.0 * np.sum(gamma[part == k] * dl[part == k, 1]) / area for k in range(n_el)])
     side = -2.0 * gamma * dl[:, 2] / area                  # first-order side force per panel
