@@ -202,8 +202,11 @@ def design_cost(baseline_rev=BASELINE_REV):
           f"{os.getloadavg()[0]:.1f})")
     print(f"  (surrogate training, 480 samples: {t_fit:.1f} s, i.e. {t_fit / base:.0f} built-in designs)")
     src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src")
-    old_design, old_table = cost_in_subprocess(baseline_src(baseline_rev), x)
-    new_design, new_table = cost_in_subprocess(src, x)
+    old, new = [], []
+    for _ in range(2):  # alternated, the faster of two runs of each: the load changes by the minute
+        old.append(cost_in_subprocess(baseline_src(baseline_rev), x))
+        new.append(cost_in_subprocess(src, x))
+    (old_design, old_table), (new_design, new_table) = np.min(old, axis=0), np.min(new, axis=0)
     print(f"built-in model, fresh processes, this code against {baseline_rev} (load average {os.getloadavg()[0]:.1f}):")
     print(f"  one design: {1e3 * old_design:6.1f} ms before, {1e3 * new_design:6.1f} ms now "
           f"({old_design / new_design:.2f}x faster)")
