@@ -44,3 +44,63 @@ def test_builtin_tables_equal_the_reference(k):
             scale = np.max(np.abs(expected))
             err = np.max(np.abs(value - expected)) / scale
             assert err <= RTOL, f"{name}: largest difference {err:.3g} of the largest value"
+
+
+def test_compiled_influence_matrices_equal_the_numpy_ones():
+    """The kernels of aero/influence.py against the NumPy expressions they replace (kept in
+    vlm._horseshoe_blocks and panel._normal_influence): the lattice's bit for bit (no transcendental
+    functions), the panel method's within rounding of log and arctan2."""
+    from tailglide.aero import influence, panel, vlm
+
+    tail = DuctedTail(gap_m=0.08, stagger_m=-0.1)
+    contours = tail.element_coordinates_m(80)
+    starts = np.concatenate([c[:-1] for c in contours])
+    ends = np.concatenate([c[1:] for c in contours])
+    for ref, got in zip(panel._normal_influence(starts, ends), influence.panel_normal_influence(starts, ends)):
+        assert np.max(np.abs(got - ref)) <= 1e-14 * np.max(np.abs(ref))
+    a, b, cp, nrm, _, mid = vlm._lattice(0.2, 0.2, [(-0.1, 0.04), (0.0, -0.04)], True, 8, 16, 8)
+    core = vlm.CORE_FRACTION * 0.2
+    aic = np.empty((a.shape[0], a.shape[0]))
+    vel = np.empty((3, a.shape[0]))
+    gamma = np.random.default_rng(0).normal(size=a.shape[0])
+    for rows, u, v, w in vlm._horseshoe_blocks(cp, a, b, core):
+        aic[rows] = u * nrm[rows, 0:1] + v * nrm[rows, 1:2] + w * nrm[rows, 2:3]
+    for rows, u, v, w in vlm._horseshoe_blocks(mid, a, b, core):
+        vel[:, rows] = u @ gamma, v @ gamma, w @ gamma
+    assert np.array_equal(influence.horseshoe_normal_matrix(cp, nrm, a, b, core), aic)
+    np.testing.assert_allclose(influence.horseshoe_velocity(mid, a, b, core, gamma), vel, rtol=0,
+                               atol=1e-12 * np.max(np.abs(vel)))
+
+
+@pytest.mark.parametrize("side_plates", [True, False])
+def test_symmetric_lattice_solve_equals_the_full_one(monkeypatch, side_plates):
+    """Half the unknowns by the y-symmetry of the box against the full solve (taken when the mirror
+    map is withheld): every output within 1e-13."""
+    from tailglide.aero import vlm
+
+    args = (0.2, 0.2, 0.07, -0.15)
+    half = vlm.box_wing(*args, side_plates=side_plates)
+    monkeypatch.setattr(vlm, "_mirror_half", lambda *a: None)
+    full = vlm.box_wing(*args, side_plates=side_plates)
+    for name in ("lift_slope_3d_per_rad", "span_factor", "induced_drag_factor", "induced_drag_factor_near_field",
+                 "section_lift_slope_per_rad", "plate_section_side_force_slope_per_rad"):
+        ref = np.asarray(getattr(full, name))
+        scale = np.max(np.abs(ref)) if ref.size else 0.0
+        assert np.max(np.abs(np.asarray(getattr(half, name)) - ref), initial=0.0) <= 1e-13 * scale, name
+
+
+def test_single_threaded_blas_limits_blas_every_time():
+    """The thread libraries are scanned once and again after new imports: a BLAS loaded after the
+    first use (SciPy's own, with scipy.linalg) is limited too; each use restores the counts."""
+    from threadpoolctl import threadpool_info
+
+    from tailglide.aero.threads import _controller, single_threaded_blas
+
+    assert _controller() is _controller()  # no imports in between: no rescan
+    import scipy.linalg  # noqa: F401
+
+    before = [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+    for _ in range(2):
+        with single_threaded_blas():
+            assert all(p["num_threads"] == 1 for p in threadpool_info() if p["user_api"] == "blas")
+        assert [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"] == before

@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 import contextlib
-import functools
+import sys
+
+_SCAN: list = [None, None]  # [number of imported modules at the scan, the controller]
 
 
-@functools.lru_cache(maxsize=1)
 def _controller():
-    """The loaded thread libraries, scanned once (a scan costs ~2 ms: the optimiser builds a table
-    per design). BLAS is loaded with NumPy, before the first call."""
+    """The loaded thread libraries, scanned again only after new imports (a scan costs ~2 ms and
+    the optimiser builds a table per design; a BLAS is loaded with the module that links it, e.g.
+    SciPy's own with ``scipy.linalg``, so the module count tells when a rescan is due)."""
     from threadpoolctl import ThreadpoolController
 
-    return ThreadpoolController()
+    if _SCAN[1] is None or _SCAN[0] != len(sys.modules):
+        _SCAN[0], _SCAN[1] = len(sys.modules), ThreadpoolController()
+    return _SCAN[1]
 
 
 @contextlib.contextmanager
