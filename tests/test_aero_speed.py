@@ -1,10 +1,11 @@
 """The fast build of the built-in tables gives today's numbers.
 
 Reference: ``tests/data/builtin_tables_reference.npz``, the tables of six shapes built by the code
-before the speed-up (per-call influence matrices in NumPy, the isolated section solved per shape,
-threadpoolctl rescanned per build): the baseline (L1, L2) = (1, 0) c, the paper's optimum
-(0.389, -0.848) c, a narrow gap (0.3 c), both span models, both transitions, NACA 0012 and 0015.
-Every array must equal the reference to 1e-12 relative (of the array's largest magnitude).
+before the speed-up (commit c2bccd9: influence matrices in NumPy, the full lattice solve, the
+isolated section solved twice per shape, one section look-up per Reynolds number): the baseline
+(L1, L2) = (1, 0) c, the paper's optimum (0.389, -0.848) c, a narrow gap (0.3 c), both span
+models, both transitions, NACA 0012 and 0015. Every array must equal the
+reference to 1e-12 relative (of the array's largest magnitude).
 """
 
 from __future__ import annotations

@@ -142,7 +142,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     qc = tail.quarter_chord_points_m()
 
     pair = solve_elements(contours, alpha, chords_m=(c, c), moment_points_m=qc)
-    iso, a_iso = _isolated_section(tail.airfoil, c, PANELS_PER_SIDE)
+    iso, a_iso = _isolated_section(contours[0], c)
     alpha0 = -float(iso.cl[0, 0]) / a_iso  # zero-lift angle of the section
 
     if span_model == "3d":
@@ -198,20 +198,25 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
                        transition)
 
 
-@lru_cache(maxsize=16)
-def _isolated_section(airfoil: str, chord_m: float, n_per_side: int):
+def _isolated_section(upper_contour: np.ndarray, chord_m: float):
     """The isolated section's panel solution at alpha = 0 (moment about its quarter chord) and its
-    inviscid lift slope [1/rad]: the same for every shape of one airfoil and chord, so solved once."""
-    from tailglide.aero.panel import isolated_lift_slope_per_rad, solve_elements
-    from tailglide.geometry import Naca4
+    inviscid lift slope [1/rad] (:func:`~tailglide.aero.panel.isolated_lift_slope_per_rad`'s
+    formula on the same solution: the force forms do not depend on the moment point, so one solve
+    serves both).
+
+    The section is the upper element's contour moved to put its trailing edge at (c, 0), so its
+    coordinates (hence the tables, to the last bits) are those of the model before; one solution
+    per airfoil would move the coordinates by rounding and the flights by ~6e-12 relative."""
+    from tailglide.aero.panel import solve_elements
 
     c = chord_m
-    unit = Naca4.from_code(airfoil).coordinates(n_per_side)
-    contour = unit * c - unit[0] * c + np.array([c, 0.0])  # trailing edge at (c, 0)
-    a_iso = isolated_lift_slope_per_rad(contour, c)
+    contour = upper_contour - upper_contour[0] + np.array([c, 0.0])
+
     iso = solve_elements([contour], np.array([0.0]), chords_m=(c,),
                          moment_points_m=[contour[0] - np.array([0.75 * c, 0.0])])
-    return iso, a_iso
+    qx, qz = iso.force_forms_m[0]
+    # cl = (-sin a Fx + cos a Fz) / c  ->  d/da at a = 0: (dFz/da - Fx) / c
+    return iso, float((2.0 * qz[0, 1] - qx[0, 0]) / iso.chords_m[0])
 
 
 def _stall_angles_rad(airfoil: str, transition: str, reynolds: np.ndarray) -> np.ndarray:
