@@ -81,13 +81,9 @@ def horseshoe_velocity(p, a, b, core, gamma):
     return out
 
 
-@njit(cache=True)
-def panel_normal_influence(starts, ends):
-    """``(a_start, a_end, normals)`` of panel._normal_influence: (P, P) normal velocities at the
-    panel midpoints of linear vortex panels ``starts -> ends`` of unit start- and end-node
-    strength, and the (P, 2) outward normals."""
+@njit(cache=True, inline="always")
+def _panel_frames(starts, ends):
     p = starts.shape[0]
-    a_start, a_end = np.empty((p, p)), np.empty((p, p))
     normals = np.empty((p, 2))
     length, tx, tz = np.empty(p), np.empty(p), np.empty(p)
     for k in range(p):
@@ -95,24 +91,58 @@ def panel_normal_influence(starts, ends):
         length[k] = np.hypot(sx, sz)
         tx[k], tz[k] = sx / length[k], sz / length[k]
         normals[k, 0], normals[k, 1] = tz[k], -tx[k]
+    return length, tx, tz, normals
+
+
+@njit(cache=True, inline="always")
+def _panel_pair(i, k, mx, mz, nx, nz, starts, length, tx, tz):
+    """(start-node, end-node) normal velocity at midpoint i (mx, mz), normal (nx, nz), of panel k."""
     two_pi = 2.0 * np.pi
+    lk = length[k]
+    if i == k:
+        xi, eta, xm = 0.5 * lk, 0.0, -0.5 * lk
+    else:
+        dx, dz = mx - starts[k, 0], mz - starts[k, 1]
+        xi, eta = dx * tx[k] + dz * tz[k], dz * tx[k] - dx * tz[k]
+        xm = xi - lk
+    log_r = 0.5 * np.log((xi * xi + eta * eta) / (xm * xm + eta * eta))
+    theta = np.pi if i == k else np.arctan2(-eta * lk, xi * xm + eta * eta)
+    end_re = (xi * log_r - eta * theta) / lk - 1.0
+    end_im = (xi * theta + eta * log_r) / lk
+    c_re = (nx * tx[k] + nz * tz[k]) / two_pi
+    c_im = (nz * tx[k] - nx * tz[k]) / two_pi
+    return c_re * (theta - end_im) + c_im * (log_r - end_re), c_re * end_im + c_im * end_re
+
+
+@njit(cache=True)
+def panel_normal_influence(starts, ends):
+    """``(a_start, a_end, normals)`` of panel._normal_influence: (P, P) normal velocities at the
+    panel midpoints of linear vortex panels ``starts -> ends`` of unit start- and end-node
+    strength, and the (P, 2) outward normals."""
+    p = starts.shape[0]
+    a_start, a_end = np.empty((p, p)), np.empty((p, p))
+    length, tx, tz, normals = _panel_frames(starts, ends)
     for i in range(p):
         mx, mz = 0.5 * (starts[i, 0] + ends[i, 0]), 0.5 * (starts[i, 1] + ends[i, 1])
-        nx, nz = normals[i, 0], normals[i, 1]
         for k in range(p):
-            lk = length[k]
-            if i == k:
-                xi, eta, xm = 0.5 * lk, 0.0, -0.5 * lk
-            else:
-                dx, dz = mx - starts[k, 0], mz - starts[k, 1]
-                xi, eta = dx * tx[k] + dz * tz[k], dz * tx[k] - dx * tz[k]
-                xm = xi - lk
-            log_r = 0.5 * np.log((xi * xi + eta * eta) / (xm * xm + eta * eta))
-            theta = np.pi if i == k else np.arctan2(-eta * lk, xi * xm + eta * eta)
-            end_re = (xi * log_r - eta * theta) / lk - 1.0
-            end_im = (xi * theta + eta * log_r) / lk
-            c_re = (nx * tx[k] + nz * tz[k]) / two_pi
-            c_im = (nz * tx[k] - nx * tz[k]) / two_pi
-            a_end[i, k] = c_re * end_im + c_im * end_re
-            a_start[i, k] = c_re * (theta - end_im) + c_im * (log_r - end_re)
+            a_start[i, k], a_end[i, k] = _panel_pair(i, k, mx, mz, normals[i, 0], normals[i, 1], starts, length,
+                                                     tx, tz)
     return a_start, a_end, normals
+
+
+@njit(cache=True)
+def panel_system(starts, ends, column, n_unknowns):
+    """Tangency rows of the panel method's matrix, ``(mat, normals)``: ``mat`` (n_unknowns,
+    n_unknowns) zero but for rows 0..P-1, where panel k's start-node influence is added to column
+    ``column[k]`` and its end-node influence to ``column[k] + 1`` (what panel._solve_base assembles
+    from :func:`panel_normal_influence`, the same sums)."""
+    p = starts.shape[0]
+    mat = np.zeros((n_unknowns, n_unknowns))
+    length, tx, tz, normals = _panel_frames(starts, ends)
+    for i in range(p):
+        mx, mz = 0.5 * (starts[i, 0] + ends[i, 0]), 0.5 * (starts[i, 1] + ends[i, 1])
+        for k in range(p):
+            a_s, a_e = _panel_pair(i, k, mx, mz, normals[i, 0], normals[i, 1], starts, length, tx, tz)
+            mat[i, column[k]] += a_s
+            mat[i, column[k] + 1] += a_e
+    return mat, normals

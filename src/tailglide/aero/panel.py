@@ -38,7 +38,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tailglide.aero.influence import panel_normal_influence
+from tailglide.aero.influence import panel_system
 
 MIN_POINTS = 8  # fewest contour points (seven panels) per element
 #: Smallest included angle [deg] between the first and last panels. Below it the two trailing-
@@ -217,16 +217,18 @@ def _solve_base(nodes: list[np.ndarray]) -> list[np.ndarray]:
     starts = np.concatenate([c[:-1] for c in nodes])
     ends = np.concatenate([c[1:] for c in nodes])
     n_pan = starts.shape[0]
-    a_start, a_end, normal = panel_normal_influence(starts, ends)  # compiled _normal_influence
-    mat = np.zeros((n_pan + n_elem, n_pan + n_elem))
+    # element e owns unknowns u0 .. u0 + n (its n + 1 nodes); panel k's start node is unknown column[k]
+    column = np.concatenate([np.arange(c.shape[0] - 1) + sum(d.shape[0] for d in nodes[:e])
+                             for e, c in enumerate(nodes)])
+    # influence of the start and end nodes of every panel on every midpoint, compiled
+    # (_normal_influence, assembled as a_start into column[k] and a_end into column[k] + 1)
+    mat, normal = panel_system(starts, ends, column, n_pan + n_elem)
     rhs = np.zeros((n_pan + n_elem, 2))
     rhs[:n_pan] = -normal  # tangency: A gamma = -V . n for V = (1, 0) and (0, 1)
     p0, slices = 0, []
     for e, c in enumerate(nodes):
         n = c.shape[0] - 1
-        u0 = p0 + e  # element e owns unknowns u0 .. u0 + n (n + 1 nodes)
-        mat[:n_pan, u0:u0 + n] += a_start[:, p0:p0 + n]
-        mat[:n_pan, u0 + 1:u0 + n + 1] += a_end[:, p0:p0 + n]
+        u0 = p0 + e
         mat[n_pan + e, u0] = mat[n_pan + e, u0 + n] = 1.0  # Kutta
         slices.append(slice(u0, u0 + n + 1))
         p0 += n
