@@ -36,6 +36,8 @@ from numbers import Integral
 
 import numpy as np
 
+from tailglide.aero.influence import horseshoe_normal_matrix, horseshoe_velocity
+
 __all__ = ["BoxWingResult", "Lattice", "box_lattice", "box_wing", "flat_wing_lattice", "induced_velocity_matrix",
            "planar_wing", "solve_onsets"]
 
@@ -66,7 +68,8 @@ class BoxWingResult:
         k in ``CDi = k * CL_total**2`` (Trefftz plane), ``CL_total`` the sum of both elements'
         lift on S = b*c.
     induced_drag_factor_near_field : float
-        Same k from Kutta-Joukowski on the bound segments (check of the Trefftz value).
+        Same k from Kutta-Joukowski on the bound segments (check of the Trefftz value); NaN
+        when :func:`box_wing` was called with ``near_field=False``.
     lift_slope_total_per_rad : float
         dCL_total/dalpha on S = b*c (sum of the element slopes) [1/rad].
     side_force_slope_per_rad : float
@@ -210,25 +213,58 @@ def _lift_slopes_2d(chord, elements, n_chord):
     return 2.0 * gamma.reshape(len(elements), n_chord).sum(axis=1) / chord
 
 
-def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate):
+def _mirror_half(part, n_el, n_chord, n_span):
+    """Panels of the half y > 0 (wing strips of the right half, the right plate) and, for each, its
+    mirror image in y = 0 and the sign of the mirror's circulation in a flow symmetric in y: +1 on
+    the wings (the mirror's bound segment runs the mirror way, +y), -1 on the plates (both plates'
+    segments run downwards). ``None`` for an odd number of strips (a strip on y = 0)."""
+    if n_span % 2:
+        return None
+    half, mirror, sign = [], [], []
+    for k in range(n_el):
+        idx = np.flatnonzero(part == k).reshape(n_chord, n_span)
+        half.append(idx[:, n_span // 2:].ravel())
+        mirror.append(idx[:, n_span // 2 - 1::-1].ravel())
+        sign.append(np.ones(half[-1].size))
+    if part.max() > n_el - 1:  # the right plate (part n_el) mirrors onto the left one
+        half.append(np.flatnonzero(part == n_el))
+        mirror.append(np.flatnonzero(part == n_el + 1))
+        sign.append(-np.ones(half[-1].size))
+    return np.concatenate(half), np.concatenate(mirror), np.concatenate(sign)
+
+
+def _solve_symmetric(cp, nrm, a, b, core, part, n_el, n_chord, n_spa):
+    """Circulations of the lattice at unit alpha. The lattice and the flow are symmetric in y, so
+    the circulations of mirror panels are equal (opposite on the plates): half the unknowns, the
+    mirror's columns folded in (one eighth of the full solve; equal to it to rounding)."""
+    halves = _mirror_half(part, n_el, n_chord, n_spa)
+    if halves is None:
+        aic = horseshoe_normal_matrix(cp, nrm, a, b, core)  # normal velocity at control points
+        return np.linalg.solve(aic, -nrm[:, 2])             # V_inf . n = alpha * n_z
+    half, mirror, sign = halves
+    rows = horseshoe_normal_matrix(cp[half], nrm[half], a, b, core)
+    g = np.linalg.solve(rows[:, half] + sign * rows[:, mirror], -nrm[half, 2])
+    gamma = np.empty(a.shape[0])
+    gamma[half], gamma[mirror] = g, sign * g
+    return gamma
+
+
+def _analyse(chord, span, elements, plates, n_chord, n_span, n_plate, near_field=True):
     """Solve the lattice for unit alpha; returns the fields of :class:`BoxWingResult`."""
     core = CORE_FRACTION * max(chord, span, *(abs(z) for _, z in elements))
     a, b, cp, nrm, part, mid = _lattice(chord, span, elements, plates, n_chord, n_span, n_plate)
     n_el, area = len(elements), chord * span
-    aic = np.empty((a.shape[0], a.shape[0]))                # normal velocity at control points
-    for rows, u, v, w in _horseshoe_blocks(cp, a, b, core):
-        aic[rows] = u * nrm[rows, 0:1] + v * nrm[rows, 1:2] + w * nrm[rows, 2:3]
-    gamma = np.linalg.solve(aic, -nrm[:, 2])               # V_inf . n = alpha * n_z
+    gamma = _solve_symmetric(cp, nrm, a, b, core, part, n_el, n_chord, n_span)
     dl = b - a
     lift = np.array([2.0 * np.sum(gamma[part == k] * dl[part == k, 1]) / area for k in range(n_el)])
     side = -2.0 * gamma * dl[:, 2] / area                  # first-order side force per panel
 
     # Near field: v on each bound segment (at its control station) from every vortex except the
     # segment itself; drag rho Gamma (v x dl)_x.
-    vel = np.empty((3, a.shape[0]))
-    for rows, u, v, w in _horseshoe_blocks(mid, a, b, core):
-        vel[:, rows] = u @ gamma, v @ gamma, w @ gamma
-    cd_near = 2.0 * np.sum(gamma * (vel[1] * dl[:, 2] - vel[2] * dl[:, 1])) / area
+    cd_near = np.nan
+    if near_field:
+        vel = horseshoe_velocity(mid, a, b, core, gamma)
+        cd_near = 2.0 * np.sum(gamma * (vel[1] * dl[:, 2] - vel[2] * dl[:, 1])) / area
 
     # Trefftz plane, per strip (its chordwise panels project onto one segment): 2-D vortices +G
     # at the strip's b end, -G at its a end; D = rho sum G (v_T / 2 x ds)_x, v_T the far-wake wash.
@@ -281,6 +317,7 @@ def box_wing(
     n_chord: int = 8,
     n_span: int = 16,
     n_plate: int = 8,
+    near_field: bool = True,
 ) -> BoxWingResult:
     """Lift slopes, span factors and induced drag of the two-element (box) wing.
 
@@ -301,6 +338,9 @@ def box_wing(
         Spanwise panels per element (cosine spacing), >= 2.
     n_plate : int
         Vertical panels per side plate (cosine spacing), >= 1; unused without plates.
+    near_field : bool
+        Also compute ``induced_drag_factor_near_field`` (a check of the Trefftz value, as costly
+        as the influence matrix); ``False`` leaves it NaN.
 
     Returns
     -------
@@ -322,7 +362,7 @@ def box_wing(
     # (leading-edge x, z) of the upper and lower element, DuctedTail convention.
     elements = [(-0.5 * stagger - 0.25 * chord, 0.5 * gap),
                 (0.5 * stagger - 0.25 * chord, -0.5 * gap)]
-    fields = _analyse(chord, span, elements, plates, n_chord, n_span, n_plate)
+    fields = _analyse(chord, span, elements, plates, n_chord, n_span, n_plate, bool(near_field))
     fields["lift_slope_2d_per_rad"] = _lift_slopes_2d(chord, elements, n_chord)
     fields["span_factor"] = fields["lift_slope_3d_per_rad"] / fields["lift_slope_2d_per_rad"]
     for value in fields.values():
