@@ -276,3 +276,22 @@ def test_readme_like_for_like_builtin_3d_numbers():
     assert round(100 * (1 - cl[1] / 0.5371), 1) == 4.0  # "4.0 % below the fine level's 0.5371"
     cl, _, _ = coefficients(DuctedTail(gap_m=0.389 * 0.2, stagger_m=-0.848 * 0.2))
     assert f"for the paper's optimum CL {cl[0]:.4f} / {cl[1]:.4f}" in readme
+
+
+def test_readme_3d_medium_polar_is_the_shipped_data():
+    """README, the medium-level polar of the baseline: rows and the elements' lifts at 0 deg are
+    those of the shipped docs/data/cfd3d/polar_baseline_medium.csv (four decimals)."""
+    import csv
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    with open(root / "docs" / "data" / "cfd3d" / "polar_baseline_medium.csv") as fh:
+        rows = {float(r["alpha_deg"]): r for r in csv.DictReader(fh)}
+    readme = (root / "README.md").read_text()
+    for alpha in (0.0, 4.0, 8.0):
+        r = rows[alpha]
+        assert r["status"] == "converged"
+        assert f"| {alpha:g}° | {float(r['CL']):.4f} | {float(r['CD']):.4f} | {float(r['Cm']):.4f} |" in readme
+    zero = rows[0.0]
+    text = " ".join(readme.split())
+    assert f"upper {float(zero['CL_upper']):.4f}, lower +{float(zero['CL_lower']):.4f}" in text.replace("−", "-")
