@@ -25,6 +25,8 @@ from pathlib import Path
 from tailglide.cfd.case import (
     Freestream,
     Numerics,
+    _forces,
+    _vec,
     check_words,
     write_case_files,
 )
@@ -46,24 +48,8 @@ def drag_dir3d(fs: Freestream) -> tuple[float, float, float]:
     return (math.cos(a), 0.0, math.sin(a))
 
 
-def _vec(v) -> str:
-    return "(" + " ".join(f"{x:.12g}" for x in v) + ")"
-
-
-def _forces(name: str, patches: list[str], fs: Freestream, extra: str = "", kind: str = "forces") -> str:
-    return f"""    {name}
-    {{
-        type            {kind};
-        libs            ("libforces.so");
-        writeControl    timeStep;
-        writeInterval   1;
-        log             false;
-        patches         ({' '.join(patches)});
-        rho             rhoInf;
-        rhoInf          {fs.density_kg_m3:.10g};
-        CofR            (0 0 0);
-{extra}    }}
-"""
+#: Moments about the tail reference point, the origin of the 3-D case (CofR of the force objects).
+ORIGIN = (0.0, 0.0)
 
 
 def _coeffs(name: str, patches: list[str], fs: Freestream, area_m2: float) -> str:
@@ -74,7 +60,7 @@ def _coeffs(name: str, patches: list[str], fs: Freestream, area_m2: float) -> st
         lRef            {fs.chord_m:.10g};
         Aref            {area_m2:.10g};
 """
-    return _forces(name, patches, fs, extra, kind="forceCoeffs")
+    return _forces(name, patches, fs, ORIGIN, extra, kind="forceCoeffs")
 
 
 def field_planes(tail: DuctedTail) -> dict[str, tuple[tuple, tuple]]:
@@ -91,7 +77,7 @@ def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail) -> st
     area = 0.5 * tail.span_m * tail.chord_m
     text = "".join(_coeffs(f"coeffs_{w}", [w], fs, area) for w in walls)
     text += _coeffs("coeffs_total", walls, fs, area)
-    text += "".join(_forces(f"forces_{w}", [w], fs) for w in walls)
+    text += "".join(_forces(f"forces_{w}", [w], fs, ORIGIN) for w in walls)
     planes = "".join(f"""            {name}
             {{
                 type            cuttingPlane;
