@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from tailglide.aero.lateral import DERIVATIVES, duct_lateral_derivatives, stability_derivatives
-from tailglide.aero.vlm import box_lattice, box_wing, flat_wing_lattice, planar_wing
+from tailglide.aero.lattice import box_lattice, flat_wing_lattice
+from tailglide.aero.vlm import box_wing, planar_wing
 from tailglide.geometry import DuctedTail
 
 

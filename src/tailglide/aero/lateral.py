@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from tailglide.aero.vlm import Lattice, box_lattice, solve_onsets
+from tailglide.aero.lattice import Lattice, box_lattice, solve_onsets
 from tailglide.geometry import DuctedTail
 
 #: Step of the central differences in beta [rad] and in the nondimensional rates.

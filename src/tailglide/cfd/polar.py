@@ -110,16 +110,24 @@ def run_case(case_dir: str | Path, mesh: MeshReport, fs: Freestream, *, ref_poin
     write_case(case, mesh.walls, fs, ref_point=ref_point, thickness_m=mesh.slab_m,
                numerics=Numerics(**{**asdict(numerics), "max_iterations": rule.max_iterations}))
     run = run_solver(case, rule, n_procs=numerics.n_procs, timeout_s=timeout_s)
-    result = CaseResult(fs.alpha_deg, run.status, run.message, run.iterations, wall_time_s=run.wall_time_s,
+    result = case_result(case, fs, run, mesh.walls, rule.window, run.wall_time_s)
+    result.to_json(case / "result.json")
+    return result
+
+
+def case_result(case: Path, fs: Freestream, run, walls: list[str], window: int, wall_time_s: float) -> CaseResult:
+    """The record of a finished solver run in ``case`` (2-D or 3-D): its status, and for a
+    converged run the coefficients (total and per wall) averaged over the last ``window``
+    iterations, their spreads and y+."""
+    result = CaseResult(fs.alpha_deg, run.status, run.message, run.iterations, wall_time_s=wall_time_s,
                         reynolds=fs.reynolds, case_dir=str(case), bounded=run.bounded)
     if run.status == CONVERGED:
-        names = {"total": "coeffs_total", **{w: f"coeffs_{w}" for w in mesh.walls}}
-        means, spreads = window_means(case, names, rule.window)
+        names = {"total": "coeffs_total", **{w: f"coeffs_{w}" for w in walls}}
+        means, spreads = window_means(case, names, window)
         total = means.pop("total")
         result.CL, result.CD, result.Cm = total["CL"], total["CD"], total["Cm"]
         result.elements, result.spread = means, spreads
         result.y_plus = read_yplus(case)
-    result.to_json(case / "result.json")
     return result
 
 

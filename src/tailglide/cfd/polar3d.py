@@ -25,10 +25,10 @@ from pathlib import Path
 from tailglide.cfd.case import Freestream, Numerics
 from tailglide.cfd.case3d import write_case3d
 from tailglide.cfd.geometry3d import Plate, default_plate
-from tailglide.cfd.polar import Polar
+from tailglide.cfd.polar import Polar, case_result
 from tailglide.cfd.polymesh import copy_polymesh
-from tailglide.cfd.results import CaseResult, read_yplus, window_means, write_points_csv, write_table_csv
-from tailglide.cfd.run import CONVERGED, Convergence, latest_iteration, run_solver
+from tailglide.cfd.results import CaseResult, write_points_csv, write_table_csv
+from tailglide.cfd.run import Convergence, latest_iteration, run_solver
 from tailglide.cfd.snappy import Mesh3DReport, SnappySpec, build_mesh3d, load_report
 from tailglide.geometry import DuctedTail
 from tailglide.io import save_text
@@ -95,15 +95,7 @@ def run_case3d(case_dir: str | Path, mesh: Mesh3DReport, fs: Freestream, tail: D
     poll = None if on_poll is None else (lambda it, h, v, e: on_poll(it, {**h, "case_dir": str(case)}, v, e))
     run = run_solver(case, rule, n_procs=numerics.n_procs, resume=go_on,
                      write_every=write_interval(rule.max_iterations), on_poll=poll, timeout_s=timeout_s)
-    result = CaseResult(fs.alpha_deg, run.status, run.message, run.iterations, wall_time_s=before_s + run.wall_time_s,
-                        reynolds=fs.reynolds, case_dir=str(case), bounded=run.bounded)
-    if run.status == CONVERGED:
-        names = {"total": "coeffs_total", **{w: f"coeffs_{w}" for w in mesh.walls}}
-        means, spreads = window_means(case, names, rule.window)
-        total = means.pop("total")
-        result.CL, result.CD, result.Cm = total["CL"], total["CD"], total["Cm"]
-        result.elements, result.spread = means, spreads
-        result.y_plus = read_yplus(case)
+    result = case_result(case, fs, run, mesh.walls, rule.window, before_s + run.wall_time_s)
     result.to_json(done)
     return result
 
