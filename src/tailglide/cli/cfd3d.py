@@ -12,6 +12,7 @@ from pathlib import Path
 
 import typer
 
+from tailglide.cli.cfd_options import mesh_level
 from tailglide.errors import ScenarioError
 
 #: Steady RANS: the angles a 3-D run accepts [deg] (past stall the flow is unsteady).
@@ -22,14 +23,6 @@ def check_dimension(dimension: int) -> int:
     if dimension not in (2, 3):
         raise ScenarioError(f"--dimension = {dimension!r}: allowed: 2 or 3")
     return dimension
-
-
-def level3d(level: str) -> str:
-    from tailglide.cfd.snappy import LEVELS
-
-    if level not in LEVELS:
-        raise ScenarioError(f"--level = {level!r}: allowed for --dimension 3: {', '.join(LEVELS)}")
-    return level
 
 
 def check_angles(angles: list[float]) -> list[float]:
@@ -88,7 +81,7 @@ def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitud
     from tailglide.cli.cfd_common import _print_points, _require_tools, _shape
     from tailglide.io.paths import check_output_dir
 
-    level3d(level)
+    mesh_level(level, 3)
     check_angles(angles)
     sc, tail = _shape(scenario)
     plate = plate_for(tail, plate_thickness, plate_edge)
@@ -123,7 +116,7 @@ def mesh3d(*, scenario, out: Path, level: str, speed, altitude, y_plus: float, p
     from tailglide.cli.cfd_common import _require_tools, _shape
     from tailglide.io.paths import check_output_dir
 
-    level3d(level)
+    mesh_level(level, 3)
     sc, tail = _shape(scenario)
     plate = plate_for(tail, plate_thickness, plate_edge)
     _require_tools()
@@ -167,7 +160,7 @@ def study3d(*, out: Path, alpha: float, speed: float, altitude: float, procs: in
 
     names = [v.strip() for v in levels.split(",") if v.strip()]
     for name in names:
-        level3d(name)
+        mesh_level(name, 3)
     if not names:
         raise ScenarioError(f"--levels = {levels!r}: allowed: a comma list of mesh levels")
     check_angles([alpha])

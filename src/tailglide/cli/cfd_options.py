@@ -49,12 +49,17 @@ def angle_list(text: str, option: str = "--alpha", unit: str = "deg") -> list[fl
     return values
 
 
-def mesh_level(level: str) -> str:
-    """``level``, if it is one of :data:`tailglide.cfd.mesh.LEVELS`."""
-    from tailglide.cfd.mesh import LEVELS
+def mesh_level(level: str, dimension: int = 2) -> str:
+    """``level``, if it is one of the levels of the ``dimension``'s mesher
+    (:data:`tailglide.cfd.mesh.LEVELS` in 2-D, :data:`tailglide.cfd.snappy.LEVELS` in 3-D)."""
+    if dimension == 3:
+        from tailglide.cfd.snappy import LEVELS
+    else:
+        from tailglide.cfd.mesh import LEVELS
 
     if level not in LEVELS:
-        raise ScenarioError(f"--level = {level!r}: allowed: {', '.join(LEVELS)}")
+        scope = " for --dimension 3" if dimension == 3 else ""
+        raise ScenarioError(f"--level = {level!r}: allowed{scope}: {', '.join(LEVELS)}")
     return level
 
 
