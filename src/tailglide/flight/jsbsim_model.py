@@ -1,0 +1,292 @@
+"""The tail as a JSBSim aircraft: an FDM configuration file written from an :class:`AeroTable`,
+the mass properties, the table's moment reference point and the centre of gravity, so that JSBSim
+(PyPI ``jsbsim``, an independent 6-DOF flight-dynamics code) can fly the same aircraft as
+:mod:`tailglide.flight.dynamics`. This module only writes text; it does not import ``jsbsim``,
+which stays an optional dependency (the ``jsbsim`` extra).
+
+What the file holds
+-------------------
+* ``<planet>``: a non-rotating sphere of radius ``planet_radius_m`` (default 1e10 m) with
+  GM = g (R + h_g)^2, so that gravity is ``gravity_m_s2`` at the height h_g and varies as
+  g (1 - 2 dh / R) about it; J2 = 0. Over a flight of a few hundred metres the curvature and the
+  gravity variation are of order d^2 / 2R and 2 dh / R (below 1e-4 m over 10 s; the test measures
+  them). JSBSim has no flat-Earth switch; this is the flat planet.
+* ``<metrics>``: S = the table's reference area, c = its reference chord, b = ``span_m``; the
+  aerodynamic reference point AERORP = the table's moment reference point. JSBSim's structural
+  frame (x aft, y right, z up) is the tail frame of :mod:`tailglide.geometry.tail` (x aft, z up),
+  so both points are written as they are. JSBSim itself adds the moment of the aerodynamic force
+  about the cg (r x F from AERORP to CG), which :mod:`~tailglide.flight.dynamics` writes as
+  ``dz X - dx Z``: the file checks that term rather than copying it.
+* ``<mass_balance>``: mass, I_yy about the cg (I_xx, I_zz, I_xz for 6-DOF use; they do not enter a
+  flight without roll or yaw), the cg.
+* no propulsion and no ground contact points: the flights compared stay in the air; JSBSim needs
+  neither.
+* ``<aerodynamics>``: the density and the Reynolds number per unit airspeed rho c / mu from the
+  :class:`~tailglide.atmosphere.AtmosphereTable` as tables of JSBSim's height above sea level
+  (linear, clamped at the ends: the integrator's interpolation), so both codes fly the same air and
+  JSBSim's own atmosphere (1.3.3: ~9e-6 denser than ICAO at 500 m) is not used; dynamic pressure
+  0.5 rho V^2 from JSBSim's true airspeed; CL, CD, Cm as JSBSim tables on (alpha, log10 Re) with
+  log10 Re a function of the same breakpoints as the :class:`AeroTable`. JSBSim's 2-D tables are
+  linear in each breakpoint and clamped, so the lookup is the bilinear one of
+  :mod:`tailglide.aero.lookup` exactly (a single-Re table becomes a 1-D table on alpha). Lift and
+  drag are on JSBSim's wind axes (LIFT, DRAG; JSBSim turns them to body axes with its alpha and
+  beta), Cm on the PITCH axis about AERORP plus the pitch damping Cm_q q c / 2V
+  (``aero/ci2vel`` = c / 2V, ``velocities/q-aero-rad_sec``). Optional lateral derivatives (the
+  names of :data:`tailglide.aero.lateral.DERIVATIVES`) go on the SIDE, ROLL and YAW axes as
+  C = C_beta beta + C_p p b / 2V + C_r r b / 2V. JSBSim's SIDE axis is a wind axis: it equals the
+  body-axis C_Y of the lattice to first order in beta.
+
+Everything is written in JSBSim's own units (ft, slug, lbf) with the exact conversions
+(1 ft = 0.3048 m, 1 lbf = 4.4482216152605 N, 1 slug = 1 lbf s^2 / ft); the empty weight is the
+mass times JSBSim's own slug-to-pound factor 32.174049, which JSBSim divides by again, so no
+conversion constant of JSBSim's XML reader enters.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from tailglide.aero.table import AeroTable
+from tailglide.atmosphere import AtmosphereTable
+
+FT_M = 0.3048
+"""Metres per foot (exact)."""
+LBF_N = 4.4482216152605
+"""Newtons per pound-force (exact: 0.45359237 kg x 9.80665 m/s^2)."""
+IN_M = 0.0254
+"""Metres per inch (exact)."""
+SLUG_KG = LBF_N / FT_M
+"""Kilograms per slug (1 lbf s^2 / ft)."""
+JSBSIM_SLUG_TO_LB = 32.174049
+"""JSBSim's ``slugtolb``: it takes the mass as ``emptywt / slugtolb``."""
+DEFAULT_PLANET_RADIUS_M = 1.0e10
+#: JSBSim's integrator codes (FGPropagate::eIntegrateType): 5 is Adams-Bashforth 4.
+ADAMS_BASHFORTH_4 = 5
+INTEGRATOR_PROPERTIES = tuple(f"simulation/integrator/{k}" for k in (
+    "rate/rotational", "rate/translational", "position/rotational", "position/translational"))
+LATERAL_AXES = {"SIDE": "CY", "ROLL": "Cl", "YAW": "Cn"}
+AERO_PREFIX = "aero/tailglide/"
+"""Prefix of the properties the file defines (density, Reynolds number, dynamic pressure, forces)."""
+_P = AERO_PREFIX
+
+
+def _num(value: float) -> str:
+    """A float as text that reads back to the same double."""
+    return repr(float(value))
+
+
+def _product(name: str, terms: list[str], description: str) -> str:
+    inner = "\n".join(f"      {t}" for t in terms)
+    return (f'    <function name="{name}">\n      <description>{escape(description)}</description>\n'
+            f"      <product>\n{inner}\n      </product>\n    </function>")
+
+
+def _prop(name: str) -> str:
+    return f"<property>{name}</property>"
+
+
+def _val(value: float) -> str:
+    return f"<value>{_num(value)}</value>"
+
+
+def _table_1d(variable: str, x: np.ndarray, y: np.ndarray) -> str:
+    rows = "\n".join(f"          {_num(a)} {_num(b)}" for a, b in zip(x, y))
+    return (f"<table>\n        <independentVar>{variable}</independentVar>\n"
+            f"        <tableData>\n{rows}\n        </tableData>\n      </table>")
+
+
+def _table_2d(row_var: str, col_var: str, rows_x: np.ndarray, cols_x: np.ndarray, data: np.ndarray) -> str:
+    """``data[i_col, i_row]`` (an AeroTable's (n_re, n_alpha) layout) as a JSBSim 2-D table."""
+    head = "          " + " ".join(_num(c) for c in cols_x)
+    body = "\n".join(f"          {_num(a)} " + " ".join(_num(v) for v in data[:, i]) for i, a in enumerate(rows_x))
+    return (f'<table>\n        <independentVar lookup="row">{row_var}</independentVar>\n'
+            f'        <independentVar lookup="column">{col_var}</independentVar>\n'
+            f"        <tableData>\n{head}\n{body}\n        </tableData>\n      </table>")
+
+
+def _coefficient(table: AeroTable, values: np.ndarray) -> str:
+    if table.log10_reynolds.size == 1:
+        return _table_1d("aero/alpha-rad", table.alpha_rad, values[0])
+    return _table_2d("aero/alpha-rad", _P + "log10-re", table.alpha_rad, table.log10_reynolds, values)
+
+
+def _location(name: str, point_m) -> str:
+    x, z = (float(v) / IN_M for v in point_m)
+    return f'    <location name="{name}" unit="IN">\n      <x>{_num(x)}</x> <y>0.0</y> <z>{_num(z)}</z>\n    </location>'
+
+
+def _air_functions(atmosphere: AtmosphereTable, chord_m: float, heights: tuple[float, float] | None) -> list[str]:
+    h = atmosphere.height0_m + atmosphere.step_m * np.arange(atmosphere.density_kg_m3.size)
+    rho = np.asarray(atmosphere.density_kg_m3, dtype=float)
+    re_per_v = rho * chord_m / np.asarray(atmosphere.dynamic_viscosity_pa_s, dtype=float)
+    if heights is not None:  # the rows that bracket the heights flown (the rest is never read)
+        lo = max(int(np.searchsorted(h, heights[0], side="right")) - 2, 0)
+        hi = min(int(np.searchsorted(h, heights[1], side="left")) + 2, h.size)
+        h, rho, re_per_v = h[lo:hi], rho[lo:hi], re_per_v[lo:hi]
+    height = "position/h-sl-meters"
+    speed = _P + "speed-m_s"
+    return [
+        _product(speed, [_prop("velocities/vt-fps"), _val(FT_M)], "true airspeed [m/s]"),
+        f'    <function name="{_P}density-kg_m3">\n      <description>density of the tailglide '
+        f"atmosphere table [kg/m^3]</description>\n      {_table_1d(height, h, rho)}\n    </function>",
+        f'    <function name="{_P}reynolds-per-speed-s_m">\n      <description>rho c / mu of the tailglide '
+        f"atmosphere table [s/m]</description>\n      {_table_1d(height, h, re_per_v)}\n    </function>",
+        _product(_P + "qbar-pa", [_val(0.5), _prop(_P + "density-kg_m3"), _prop(speed), _prop(speed)],
+                 "dynamic pressure 0.5 rho V^2 [Pa]"),
+        f'    <function name="{_P}log10-re">\n      <description>log10 of the chord Reynolds number'
+        f"</description>\n      <log10><product>{_prop(_P + 'reynolds-per-speed-s_m')}{_prop(speed)}</product></log10>"
+        "\n    </function>",
+    ]
+
+
+def _axis(name: str, functions: list[str]) -> str:
+    return f'  <axis name="{name}">\n' + "\n".join(functions) + "\n  </axis>"
+
+
+def _lateral_axes(lateral: dict[str, float], area_m2: float, span_m: float) -> list[str]:
+    out = []
+    for axis, coef in LATERAL_AXES.items():
+        unit = 1.0 / LBF_N if axis == "SIDE" else span_m / (LBF_N * FT_M)  # N -> lbf, N m -> lbf ft
+        terms = [("beta", "aero/beta-rad", None), ("p", "velocities/p-aero-rad_sec", "aero/bi2vel"),
+                 ("r", "velocities/r-aero-rad_sec", "aero/bi2vel")]
+        funcs = []
+        for var, prop, scale in terms:
+            key = f"{coef}_{var}"
+            value = float(lateral.get(key, 0.0))
+            if value == 0.0:
+                continue
+            parts = [_prop(_P + "qbar-pa"), _val(area_m2 * unit), _val(value), _prop(prop)]
+            if scale:
+                parts.append(_prop(scale))
+            funcs.append(_product(f"{_P}{axis.lower()}-{var}", parts, f"{key} term"))
+        if funcs:
+            out.append(_axis(axis, funcs))
+    return out
+
+
+def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy_kg_m2: float,
+            cg_m: tuple[float, float], gravity_m_s2: float, span_m: float, ix_kg_m2: float | None = None,
+            iz_kg_m2: float | None = None, ixz_kg_m2: float = 0.0, lateral: dict[str, float] | None = None,
+            planet_radius_m: float = DEFAULT_PLANET_RADIUS_M, gravity_height_m: float = 0.0,
+            heights_m: tuple[float, float] | None = None, name: str = "tailglide") -> str:
+    """The JSBSim FDM configuration (XML text) of the tail; see the module docstring.
+
+    Parameters
+    ----------
+    table : AeroTable
+        Coefficients (Cm about ``table.moment_reference_m``, Cm_q about the cg).
+    atmosphere : AtmosphereTable
+        The air both codes fly (density and viscosity by height).
+    mass_kg, iy_kg_m2 : float
+        Mass [kg] and pitch inertia about the cg [kg m^2].
+    cg_m : (x, z)
+        Centre of gravity in the tail frame (x aft, z up) [m].
+    gravity_m_s2 : float
+        Gravity at ``gravity_height_m`` [m/s^2].
+    span_m : float
+        Reference span b of the lateral coefficients [m].
+    ix_kg_m2, iz_kg_m2, ixz_kg_m2 : float, optional
+        Roll and yaw inertias and the product of inertia about the cg [kg m^2] (body axes; default
+        I_yy for both, 0). They do not enter a flight without roll or yaw rate.
+    lateral : dict, optional
+        Lateral derivatives by the names of :data:`tailglide.aero.lateral.DERIVATIVES` [1/rad];
+        missing names are zero.
+    planet_radius_m, gravity_height_m : float
+        Radius of the planet [m] and the height at which gravity is ``gravity_m_s2`` [m].
+    heights_m : (low, high), optional
+        Heights flown [m]: only the atmosphere rows that bracket them are written (all by default).
+    name : str
+        The aircraft's name (JSBSim loads ``<name>/<name>.xml``).
+    """
+    for key, value in (("mass_kg", mass_kg), ("iy_kg_m2", iy_kg_m2), ("gravity_m_s2", gravity_m_s2),
+                       ("span_m", span_m), ("planet_radius_m", planet_radius_m)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{key} = {value!r}: allowed: a finite value > 0")
+    ix = iy_kg_m2 if ix_kg_m2 is None else ix_kg_m2
+    iz = iy_kg_m2 if iz_kg_m2 is None else iz_kg_m2
+    if not (ix > 0 and iz > 0 and ix * iz > ixz_kg_m2**2):
+        raise ValueError(f"ix_kg_m2 = {ix!r}, iz_kg_m2 = {iz!r}, ixz_kg_m2 = {ixz_kg_m2!r}: allowed: positive "
+                         "inertias with ix iz > ixz^2")
+    unknown = set(lateral or {}) - {f"{c}_{v}" for c in LATERAL_AXES.values() for v in ("beta", "p", "r")}
+    if unknown:
+        raise ValueError(f"lateral: unknown derivative(s) {sorted(unknown)}; allowed: CY/Cl/Cn _beta/_p/_r")
+    s, c = table.reference_area_m2, table.reference_chord_m
+    radius_ft = planet_radius_m / FT_M
+    gm = gravity_m_s2 / FT_M * ((planet_radius_m + gravity_height_m) / FT_M) ** 2
+    inertia = 1.0 / (SLUG_KG * FT_M**2)
+    qbar = _prop(_P + "qbar-pa")
+    force = [qbar, _val(s / LBF_N)]
+    moment = [qbar, _val(s * c / (LBF_N * FT_M))]
+    aero = _air_functions(atmosphere, c, heights_m)
+    axes = [
+        _axis("DRAG", [_product(_P + "drag", [*force, _coefficient(table, table.cd)], "D = qbar S CD [lbf]")]),
+        _axis("LIFT", [_product(_P + "lift", [*force, _coefficient(table, table.cl)], "L = qbar S CL [lbf]")]),
+        _axis("PITCH", [
+            _product(_P + "pitch", [*moment, _coefficient(table, table.cm)], "qbar S c Cm about AERORP [lbf ft]"),
+            _product(_P + "pitch-damping", [*moment, _val(table.cmq_per_rad), _prop("velocities/q-aero-rad_sec"),
+                                            _prop("aero/ci2vel")], "qbar S c Cm_q q c / 2V [lbf ft]"),
+        ]),
+        *_lateral_axes(lateral or {}, s, span_m),
+    ]
+    return f"""<?xml version="1.0"?>
+<!-- Written by tailglide.flight.jsbsim_model from the table "{escape(table.source)}". -->
+<fdm_config name="{escape(name)}" version="2.0" release="BETA">
+  <fileheader>
+    <author>tailglide</author>
+    <description>Gliding tail decoy on a flat, non-rotating planet (an independent check of tailglide)</description>
+  </fileheader>
+  <planet name="flat">
+    <semimajor_axis unit="FT">{_num(radius_ft)}</semimajor_axis>
+    <semiminor_axis unit="FT">{_num(radius_ft)}</semiminor_axis>
+    <rotation_rate unit="RAD/SEC">0.0</rotation_rate>
+    <GM unit="FT3/SEC2">{_num(gm)}</GM>
+    <J2>0.0</J2>
+  </planet>
+  <metrics>
+    <wingarea unit="FT2">{_num(s / FT_M**2)}</wingarea>
+    <wingspan unit="FT">{_num(span_m / FT_M)}</wingspan>
+    <chord unit="FT">{_num(c / FT_M)}</chord>
+{_location("AERORP", table.moment_reference_m)}
+{_location("VRP", cg_m)}
+  </metrics>
+  <mass_balance>
+    <ixx unit="SLUG*FT2">{_num(ix * inertia)}</ixx>
+    <iyy unit="SLUG*FT2">{_num(iy_kg_m2 * inertia)}</iyy>
+    <izz unit="SLUG*FT2">{_num(iz * inertia)}</izz>
+    <ixz unit="SLUG*FT2">{_num(ixz_kg_m2 * inertia)}</ixz>
+    <emptywt unit="LBS">{_num(mass_kg / SLUG_KG * JSBSIM_SLUG_TO_LB)}</emptywt>
+{_location("CG", cg_m)}
+  </mass_balance>
+  <ground_reactions/>
+  <aerodynamics>
+{chr(10).join(aero)}
+{chr(10).join(axes)}
+  </aerodynamics>
+</fdm_config>
+"""
+
+
+def initial_conditions(state, *, latitude_rad: float = 0.0) -> dict[str, float]:
+    """JSBSim ``ic/`` properties for a tailglide state ``(u, w, q, theta, x, h)`` (SI): flying
+    north from latitude ``latitude_rad``, longitude 0, wings level. The range x maps to the
+    distance north of the start and is 0 at release."""
+    u, w, q, theta, x, h = (float(v) for v in state)
+    if x != 0.0:
+        raise ValueError(f"state: x = {x!r}; allowed: 0 (the release point)")
+    return {"ic/lat-gc-rad": latitude_rad, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": h / FT_M, "ic/psi-true-rad": 0.0,
+            "ic/phi-rad": 0.0, "ic/theta-rad": theta, "ic/u-fps": u / FT_M, "ic/v-fps": 0.0, "ic/w-fps": w / FT_M,
+            "ic/p-rad_sec": 0.0, "ic/q-rad_sec": q, "ic/r-rad_sec": 0.0}
+
+
+def write_aircraft(directory: str | Path, xml: str, name: str = "tailglide") -> Path:
+    """Write ``xml`` as ``directory/name/name.xml`` (the layout JSBSim's ``load_model`` reads,
+    with ``directory`` as the aircraft path), atomically; returns the file's path."""
+    from tailglide.io.atomic import save_text
+
+    folder = Path(directory) / name
+    folder.mkdir(parents=True, exist_ok=True)
+    return save_text(folder / f"{name}.xml", xml)
