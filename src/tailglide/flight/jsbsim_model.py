@@ -9,8 +9,10 @@ What the file holds
 * ``<planet>``: a non-rotating sphere of radius ``planet_radius_m`` (default 1e10 m) with
   GM = g (R + h_g)^2, so that gravity is ``gravity_m_s2`` at the height h_g and varies as
   g (1 - 2 dh / R) about it; J2 = 0. Over a flight of a few hundred metres the curvature and the
-  gravity variation are of order d^2 / 2R and 2 dh / R (below 1e-4 m over 10 s; the test measures
-  them). JSBSim has no flat-Earth switch; this is the flat planet.
+  gravity variation are of order d^2 / 2R and 2 dh / R relative (they move the flights of
+  ``tests/test_jsbsim.py`` by < 1e-5 m over 10 s, measured from their 1/R scaling). The position is
+  integrated from the planet's centre, so a larger radius costs rounding (one ulp of 1e10 m is
+  1.2e-6 m). JSBSim has no flat-Earth switch; this is the flat planet.
 * ``<metrics>``: S = the table's reference area, c = its reference chord, b = ``span_m``; the
   aerodynamic reference point AERORP = the table's moment reference point. JSBSim's structural
   frame (x aft, y right, z up) is the tail frame of :mod:`tailglide.geometry.tail` (x aft, z up),
@@ -31,10 +33,9 @@ What the file holds
   :mod:`tailglide.aero.lookup` exactly (a single-Re table becomes a 1-D table on alpha). Lift and
   drag are on JSBSim's wind axes (LIFT, DRAG; JSBSim turns them to body axes with its alpha and
   beta), Cm on the PITCH axis about AERORP plus the pitch damping Cm_q q c / 2V
-  (``aero/ci2vel`` = c / 2V, ``velocities/q-aero-rad_sec``). Optional lateral derivatives (the
-  names of :data:`tailglide.aero.lateral.DERIVATIVES`) go on the SIDE, ROLL and YAW axes as
-  C = C_beta beta + C_p p b / 2V + C_r r b / 2V. JSBSim's SIDE axis is a wind axis: it equals the
-  body-axis C_Y of the lattice to first order in beta.
+  (``aero/ci2vel`` = c / 2V, ``velocities/q-aero-rad_sec``). No lateral aerodynamics yet: JSBSim
+  applies one AERORP to all axes and its SIDE force is a wind axis, while the lattice's lateral
+  derivatives are body-axis coefficients about the cg; a 6-DOF check needs those reconciled first.
 
 Everything is written in JSBSim's own units (ft, slug, lbf) with the exact conversions
 (1 ft = 0.3048 m, 1 lbf = 4.4482216152605 N, 1 slug = 1 lbf s^2 / ft); the empty weight is the
@@ -68,7 +69,6 @@ DEFAULT_PLANET_RADIUS_M = 1.0e10
 ADAMS_BASHFORTH_4 = 5
 INTEGRATOR_PROPERTIES = tuple(f"simulation/integrator/{k}" for k in (
     "rate/rotational", "rate/translational", "position/rotational", "position/translational"))
-LATERAL_AXES = {"SIDE": "CY", "ROLL": "Cl", "YAW": "Cn"}
 AERO_PREFIX = "aero/tailglide/"
 """Prefix of the properties the file defines (density, Reynolds number, dynamic pressure, forces)."""
 _P = AERO_PREFIX
@@ -116,7 +116,8 @@ def _coefficient(table: AeroTable, values: np.ndarray) -> str:
 
 def _location(name: str, point_m) -> str:
     x, z = (float(v) / IN_M for v in point_m)
-    return f'    <location name="{name}" unit="IN">\n      <x>{_num(x)}</x> <y>0.0</y> <z>{_num(z)}</z>\n    </location>'
+    return (f'    <location name="{name}" unit="IN">\n      <x>{_num(x)}</x> <y>0.0</y> <z>{_num(z)}</z>\n'
+            "    </location>")
 
 
 def _air_functions(atmosphere: AtmosphereTable, chord_m: float, heights: tuple[float, float] | None) -> list[str]:
@@ -147,30 +148,9 @@ def _axis(name: str, functions: list[str]) -> str:
     return f'  <axis name="{name}">\n' + "\n".join(functions) + "\n  </axis>"
 
 
-def _lateral_axes(lateral: dict[str, float], area_m2: float, span_m: float) -> list[str]:
-    out = []
-    for axis, coef in LATERAL_AXES.items():
-        unit = 1.0 / LBF_N if axis == "SIDE" else span_m / (LBF_N * FT_M)  # N -> lbf, N m -> lbf ft
-        terms = [("beta", "aero/beta-rad", None), ("p", "velocities/p-aero-rad_sec", "aero/bi2vel"),
-                 ("r", "velocities/r-aero-rad_sec", "aero/bi2vel")]
-        funcs = []
-        for var, prop, scale in terms:
-            key = f"{coef}_{var}"
-            value = float(lateral.get(key, 0.0))
-            if value == 0.0:
-                continue
-            parts = [_prop(_P + "qbar-pa"), _val(area_m2 * unit), _val(value), _prop(prop)]
-            if scale:
-                parts.append(_prop(scale))
-            funcs.append(_product(f"{_P}{axis.lower()}-{var}", parts, f"{key} term"))
-        if funcs:
-            out.append(_axis(axis, funcs))
-    return out
-
-
 def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy_kg_m2: float,
             cg_m: tuple[float, float], gravity_m_s2: float, span_m: float, ix_kg_m2: float | None = None,
-            iz_kg_m2: float | None = None, ixz_kg_m2: float = 0.0, lateral: dict[str, float] | None = None,
+            iz_kg_m2: float | None = None, ixz_kg_m2: float = 0.0,
             planet_radius_m: float = DEFAULT_PLANET_RADIUS_M, gravity_height_m: float = 0.0,
             heights_m: tuple[float, float] | None = None, name: str = "tailglide") -> str:
     """The JSBSim FDM configuration (XML text) of the tail; see the module docstring.
@@ -188,13 +168,10 @@ def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy
     gravity_m_s2 : float
         Gravity at ``gravity_height_m`` [m/s^2].
     span_m : float
-        Reference span b of the lateral coefficients [m].
+        Span b [m] (JSBSim's ``wingspan``; no coefficient of this file uses it yet).
     ix_kg_m2, iz_kg_m2, ixz_kg_m2 : float, optional
         Roll and yaw inertias and the product of inertia about the cg [kg m^2] (body axes; default
         I_yy for both, 0). They do not enter a flight without roll or yaw rate.
-    lateral : dict, optional
-        Lateral derivatives by the names of :data:`tailglide.aero.lateral.DERIVATIVES` [1/rad];
-        missing names are zero.
     planet_radius_m, gravity_height_m : float
         Radius of the planet [m] and the height at which gravity is ``gravity_m_s2`` [m].
     heights_m : (low, high), optional
@@ -211,9 +188,6 @@ def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy
     if not (ix > 0 and iz > 0 and ix * iz > ixz_kg_m2**2):
         raise ValueError(f"ix_kg_m2 = {ix!r}, iz_kg_m2 = {iz!r}, ixz_kg_m2 = {ixz_kg_m2!r}: allowed: positive "
                          "inertias with ix iz > ixz^2")
-    unknown = set(lateral or {}) - {f"{c}_{v}" for c in LATERAL_AXES.values() for v in ("beta", "p", "r")}
-    if unknown:
-        raise ValueError(f"lateral: unknown derivative(s) {sorted(unknown)}; allowed: CY/Cl/Cn _beta/_p/_r")
     s, c = table.reference_area_m2, table.reference_chord_m
     radius_ft = planet_radius_m / FT_M
     gm = gravity_m_s2 / FT_M * ((planet_radius_m + gravity_height_m) / FT_M) ** 2
@@ -230,7 +204,6 @@ def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy
             _product(_P + "pitch-damping", [*moment, _val(table.cmq_per_rad), _prop("velocities/q-aero-rad_sec"),
                                             _prop("aero/ci2vel")], "qbar S c Cm_q q c / 2V [lbf ft]"),
         ]),
-        *_lateral_axes(lateral or {}, s, span_m),
     ]
     return f"""<?xml version="1.0"?>
 <!-- Written by tailglide.flight.jsbsim_model from the table "{escape(table.source)}". -->
