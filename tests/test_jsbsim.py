@@ -13,16 +13,20 @@ it shrinks as the step does (checked below), and the planet's curvature (checked
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+import math
 
 import numpy as np
 import pytest
 
+from tailglide.aero.table import AeroTable
 from tailglide.atmosphere import AtmosphereTable, standard_atmosphere
 from tailglide.config.scenario import Scenario
 from tailglide.flight import jsbsim_model as jm
+from tailglide.flight.dynamics import FlightModel
 from tailglide.flight.integrate import integrate_batch
-from tailglide.flight.setup import prepare
+from tailglide.flight.setup import prepare, release_reynolds
 
 jsbsim = pytest.importorskip("jsbsim", minversion="1.3.3")
 
@@ -122,6 +126,24 @@ def test_jsbsim_flies_the_same_trajectory(case, setups, tmp_path):
     assert d["theta"] < ANGLE_TOL_RAD and d["alpha"] < ANGLE_TOL_RAD, d
     assert d["speed"] < SPEED_TOL_M_S, d
     assert f"{d['position'] * 1e3:.1f}" == README_POSITION_MM[case], d
+
+
+def test_a_single_reynolds_table(setups, tmp_path):
+    """A table of one Reynolds number (a 1-D JSBSim table on alpha): the baseline's row nearest the
+    release Reynolds number, flown by both, within the same tolerances."""
+    setup = setups["baseline"]
+    t = setup.table
+    j = int(np.argmin(np.abs(t.log10_reynolds - math.log10(release_reynolds(setup.scenario)))))
+    table = AeroTable(t.alpha_rad, t.log10_reynolds[j:j + 1], t.cl[j], t.cd[j], t.cm[j], t.cmq_per_rad,
+                      t.reference_area_m2, t.reference_chord_m, t.moment_reference_m, "one Reynolds number")
+    sc = setup.scenario
+    model = FlightModel.build(table, AtmosphereTable.standard(), mass_kg=sc.mass.mass_kg, iy_kg_m2=setup.iy_kg_m2,
+                              cg_m=setup.cg_m, gravity_m_s2=sc.environment.gravity_m_s2)
+    single = dataclasses.replace(setup, table=table, model=model)
+    d = differences(fly_tailglide(single), fly_jsbsim(single, tmp_path))
+    assert d["position"] < POSITION_TOL_M and d["theta"] < ANGLE_TOL_RAD and d["speed"] < SPEED_TOL_M_S, d
+    assert "log10-re" not in jm.fdm_xml(table, AtmosphereTable.standard(), mass_kg=1.0, iy_kg_m2=0.02,
+                                        cg_m=(0.0, 0.0), gravity_m_s2=9.8, span_m=0.2).split("<axis")[1]
 
 
 def test_the_comparison_sees_the_damping_and_the_arms(setups, tmp_path):
