@@ -69,7 +69,8 @@ def fly_tailglide(setup) -> dict[str, np.ndarray]:
 
 
 def fly_jsbsim(setup, tmp_path, *, dt_s: float = DT_S, integrator: int | None = jm.ADAMS_BASHFORTH_4,
-               cmq_per_rad: float | None = None, radius_m: float = jm.DEFAULT_PLANET_RADIUS_M) -> dict:
+               cmq_per_rad: float | None = None, radius_m: float = jm.DEFAULT_PLANET_RADIUS_M,
+               wind_m_s: float = 0.0) -> dict:
     """The same flight in JSBSim: the file written, the initial state set, ``T_END_S`` flown at
     ``dt_s`` with ``integrator`` in all four integrators (None: JSBSim's defaults)."""
     sc = setup.scenario
@@ -84,13 +85,14 @@ def fly_jsbsim(setup, tmp_path, *, dt_s: float = DT_S, integrator: int | None = 
     fdm.set_debug_level(0)
     fdm.set_aircraft_path(str(tmp_path))
     assert fdm.load_model(name)
-    for key, value in jm.initial_conditions(setup.initial_state).items():
+    for key, value in jm.initial_conditions(setup.initial_state, wind_m_s=wind_m_s).items():
         fdm[key] = value
     fdm.set_dt(dt_s)
     if integrator is not None:
         for prop in jm.INTEGRATOR_PROPERTIES:
             fdm[prop] = integrator
     assert fdm.run_ic()
+    assert fdm["atmosphere/wind-north-fps"] * jm.FT_M == pytest.approx(wind_m_s, abs=1e-12)
     every = int(round(OUTPUT_S / dt_s))
     rows = []
     for step in range(int(round(T_END_S / dt_s)) + 1):
@@ -189,6 +191,20 @@ def test_the_planet_is_flat_to_below_a_millimetre(setups, tmp_path):
     fdm = _loaded(setup, tmp_path)
     assert fdm["accelerations/gravity-ft_sec2"] * jm.FT_M == pytest.approx(setup.scenario.environment.gravity_m_s2,
                                                                           rel=1e-12)
+
+
+def test_a_steady_wind_is_a_change_of_frame(setups, tmp_path):
+    """Galilean invariance (the reference for the file's use of air-relative speed, angle of
+    attack and pitch rate, which a wind comparison needs): in a uniform steady 10 m/s headwind
+    JSBSim flies the calm flight shifted by W t, to 1e-5 m, 1e-7 rad and 1e-5 m/s."""
+    setup = setups["baseline"]
+    calm, windy = fly_jsbsim(setup, tmp_path), fly_jsbsim(setup, tmp_path, wind_m_s=-10.0)
+    assert np.max(np.abs(windy["x"] - (-10.0) * windy["t"] - calm["x"])) < 1e-5
+    assert np.max(np.abs(windy["h"] - calm["h"])) < 1e-5
+    for key in ("theta", "alpha"):
+        assert np.max(np.abs(windy[key] - calm[key])) < 1e-7, key
+    assert np.max(np.abs(windy["speed"] - calm["speed"])) < 1e-5
+    assert np.max(np.abs(windy["x"] - calm["x"])) > 99.0  # the wind did blow
 
 
 def test_both_fly_the_same_air(setups, tmp_path):

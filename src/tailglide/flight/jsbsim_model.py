@@ -243,16 +243,26 @@ def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy
 """
 
 
-def initial_conditions(state, *, latitude_rad: float = 0.0) -> dict[str, float]:
-    """JSBSim ``ic/`` properties for a tailglide state ``(u, w, q, theta, x, h)`` (SI): flying
-    north from latitude ``latitude_rad``, longitude 0, wings level. The range x maps to the
-    distance north of the start and is 0 at release."""
+def initial_conditions(state, *, wind_m_s: float = 0.0, latitude_rad: float = 0.0) -> dict[str, float]:
+    """JSBSim ``ic/`` properties for a tailglide state ``(u, w, q, theta, x, h)`` (SI; u, w
+    relative to the air): flying north from latitude ``latitude_rad``, longitude 0, wings level, in
+    a uniform horizontal wind of ``wind_m_s`` along the flight direction (positive: a tailwind).
+    JSBSim's ``ic/u-fps`` and ``ic/w-fps`` are ground-relative, so they get the wind's body-axis
+    components (W cos(theta), W sin(theta)) added. The range x maps to the distance north of the
+    start and is 0 at release."""
     u, w, q, theta, x, h = (float(v) for v in state)
     if x != 0.0:
         raise ValueError(f"state: x = {x!r}; allowed: 0 (the release point)")
-    return {"ic/lat-gc-rad": latitude_rad, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": h / FT_M, "ic/psi-true-rad": 0.0,
-            "ic/phi-rad": 0.0, "ic/theta-rad": theta, "ic/u-fps": u / FT_M, "ic/v-fps": 0.0, "ic/w-fps": w / FT_M,
-            "ic/p-rad_sec": 0.0, "ic/q-rad_sec": q, "ic/r-rad_sec": 0.0}
+    if not math.isfinite(wind_m_s):
+        raise ValueError(f"wind_m_s = {wind_m_s!r}: allowed: a finite number")
+    ic = {"ic/lat-gc-rad": latitude_rad, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": h / FT_M, "ic/psi-true-rad": 0.0,
+          "ic/phi-rad": 0.0, "ic/theta-rad": theta, "ic/u-fps": (u + wind_m_s * math.cos(theta)) / FT_M,
+          "ic/v-fps": 0.0, "ic/w-fps": (w + wind_m_s * math.sin(theta)) / FT_M, "ic/p-rad_sec": 0.0,
+          "ic/q-rad_sec": q, "ic/r-rad_sec": 0.0}
+    if wind_m_s != 0.0:  # magnitude first: a direction given to a zero wind is lost
+        ic["ic/vw-mag-fps"] = abs(wind_m_s) / FT_M
+        ic["ic/vw-dir-deg"] = 0.0 if wind_m_s > 0 else 180.0  # JSBSim: the direction the wind blows to
+    return ic
 
 
 def write_aircraft(directory: str | Path, xml: str, name: str = "tailglide") -> Path:
