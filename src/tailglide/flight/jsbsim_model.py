@@ -26,7 +26,7 @@ What the file holds
 * ``<aerodynamics>``: the density and the Reynolds number per unit airspeed rho c / mu from the
   :class:`~tailglide.atmosphere.AtmosphereTable` as tables of JSBSim's height above sea level
   (linear, clamped at the ends: the integrator's interpolation), so both codes fly the same air and
-  JSBSim's own atmosphere (1.3.3: ~9e-6 denser than ICAO at 500 m) is not used; dynamic pressure
+  JSBSim's own atmosphere (1.3.3: 8e-6 denser than ICAO 1993 from 0 to 1 km) is not used; dynamic pressure
   0.5 rho V^2 from JSBSim's true airspeed; CL, CD, Cm as JSBSim tables on (alpha, log10 Re) with
   log10 Re a function of the same breakpoints as the :class:`AeroTable`. JSBSim's 2-D tables are
   linear in each breakpoint and clamped, so the lookup is the bilinear one of
