@@ -255,5 +255,7 @@ def test_writer_refuses_bad_inputs(setups):
         jm.fdm_xml(setup.table, AtmosphereTable.standard(), **{**kwargs, "mass_kg": 0.0})
     with pytest.raises(ValueError, match="ixz_kg_m2"):
         jm.fdm_xml(setup.table, AtmosphereTable.standard(), **kwargs, ixz_kg_m2=1.0)
+    with pytest.raises(ValueError, match="name = "):
+        jm.write_aircraft(".", "<fdm/>", "../up")
     with pytest.raises(ValueError, match="x = "):
         jm.initial_conditions([60.0, 0.0, 0.0, 0.0, 1.0, 500.0])

@@ -26,8 +26,8 @@ What the file holds
 * ``<aerodynamics>``: the density and the Reynolds number per unit airspeed rho c / mu from the
   :class:`~tailglide.atmosphere.AtmosphereTable` as tables of JSBSim's height above sea level
   (linear, clamped at the ends: the integrator's interpolation), so both codes fly the same air and
-  JSBSim's own atmosphere (1.3.3: 8e-6 denser than ICAO 1993 from 0 to 1 km) is not used; dynamic pressure
-  0.5 rho V^2 from JSBSim's true airspeed; CL, CD, Cm as JSBSim tables on (alpha, log10 Re) with
+  JSBSim's own atmosphere (1.3.3: 8e-6 denser than ICAO 1993 from 0 to 1 km) is not used;
+  dynamic pressure 0.5 rho V^2 from JSBSim's true airspeed; CL, CD, Cm as JSBSim tables on (alpha, log10 Re) with
   log10 Re a function of the same breakpoints as the :class:`AeroTable`. JSBSim's 2-D tables are
   linear in each breakpoint and clamped, so the lookup is the bilinear one of
   :mod:`tailglide.aero.lookup` exactly (a single-Re table becomes a 1-D table on alpha). Lift and
@@ -46,6 +46,7 @@ conversion constant of JSBSim's XML reader enters.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from xml.sax.saxutils import escape
 
@@ -183,6 +184,7 @@ def fdm_xml(table: AeroTable, atmosphere: AtmosphereTable, *, mass_kg: float, iy
                        ("span_m", span_m), ("planet_radius_m", planet_radius_m)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{key} = {value!r}: allowed: a finite value > 0")
+    _check_name(name)
     ix = iy_kg_m2 if ix_kg_m2 is None else ix_kg_m2
     iz = iy_kg_m2 if iz_kg_m2 is None else iz_kg_m2
     if not (ix > 0 and iz > 0 and ix * iz > ixz_kg_m2**2):
@@ -265,11 +267,18 @@ def initial_conditions(state, *, wind_m_s: float = 0.0, latitude_rad: float = 0.
     return ic
 
 
+def _check_name(name: str) -> None:
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}", name):
+        raise ValueError(f"name = {name!r}: allowed: 1 to 64 letters, digits, '_', '-' or '.' (a folder and file "
+                         "name), not starting with '.' or '-'")
+
+
 def write_aircraft(directory: str | Path, xml: str, name: str = "tailglide") -> Path:
     """Write ``xml`` as ``directory/name/name.xml`` (the layout JSBSim's ``load_model`` reads,
     with ``directory`` as the aircraft path), atomically; returns the file's path."""
     from tailglide.io.atomic import save_text
 
+    _check_name(name)
     folder = Path(directory) / name
     folder.mkdir(parents=True, exist_ok=True)
     return save_text(folder / f"{name}.xml", xml)
