@@ -6,9 +6,11 @@ Both fly the same table (JSBSim's 2-D tables are bilinear and clamped like ours)
 and cg; JSBSim adds the moment arm of the aerodynamic force from the table's reference point to
 the cg itself and turns lift and drag from its own wind axes. The planet is a non-rotating sphere
 of radius 1e10 m (JSBSim has no flat Earth). JSBSim integrates with Adams-Bashforth 4 in all four
-integrators; tailglide with RK4, both at 1 ms. What is left is JSBSim's multistep start (its
-derivative history starts filled with the first derivative, so the first steps are Euler-like):
-it shrinks as the step does (checked below), and the planet's curvature (checked below).
+integrators; tailglide with RK4, both at 1 ms. What is left is JSBSim's: its multistep start (the
+derivative history starts filled with the first derivative, so the first steps are Euler-like), a
+difference that falls as dt^2 down to a floor of a few 1e-5 m in position, the rounding of a
+position integrated 1e10 m from the planet's centre; and the planet's curvature and gravity
+variation, below 1e-5 m (all checked below).
 """
 
 from __future__ import annotations
