@@ -1,7 +1,7 @@
 """Writing a scenario back to TOML, in the layout :func:`~tailglide.config.load_scenario` reads.
 
-The scenario's sections are flat tables of numbers, strings and booleans (``[deviations]`` has
-one level of sub-tables), so a small serializer suffices. Keys whose value is None are left out:
+The scenario's sections are tables of numbers, strings, booleans and lists of them, with
+sub-tables at any depth (``[deviations.cl]``), so a small serializer suffices. Keys whose value is None are left out:
 every optional key defaults to None, so the file loads back to an equal :class:`Scenario`. The
 table and surrogate paths are written relative to the new file's directory when it can be, so the saved file
 points at the same table.
@@ -41,6 +41,8 @@ def _value(value) -> str:
         return repr(value)  # shortest text that reads back to the same double; valid TOML
     if isinstance(value, str):
         return _string(value)
+    if isinstance(value, (list, tuple)):  # a list key (of numbers or strings), as a TOML array
+        return "[" + ", ".join(_value(v) for v in value) + "]"
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
 
 

@@ -45,7 +45,7 @@ class FieldSpec:
     """One key of a section."""
 
     name: str
-    kind: str  # "float", "int", "bool", "str", "choice" or "model"
+    kind: str  # "float", "int", "bool", "str", "choice", "list" (of numbers) or "model"
     optional: bool  # None allowed (means: the default the physics computes)
     default: object
     minimum: float | None = None
@@ -109,6 +109,8 @@ def field_specs(model: type[BaseModel]) -> list[FieldSpec]:
                 spec.update(maximum=bounds.upper, max_exclusive=not bounds.upper_inclusive)
         if typing.get_origin(base) is typing.Literal:
             specs.append(FieldSpec(kind="choice", choices=typing.get_args(base), **spec))
+        elif typing.get_origin(base) in (list, tuple):
+            specs.append(FieldSpec(kind="list", **spec))
         elif isinstance(base, type) and issubclass(base, BaseModel):
             specs.append(FieldSpec(kind="model", model=base, **spec))
         else:

@@ -10,16 +10,19 @@ import re
 
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QFormLayout, QFrame, QGroupBox, QLabel, QScrollArea, QTabWidget, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QFormLayout, QFrame, QLabel, QScrollArea, QTabWidget, QVBoxLayout, QWidget
 
 from tailglide.config import Scenario, scenario_from_dict
 from tailglide.config.optimization import Optimization
 from tailglide.config.scenario import Aero, Deployment, Deviations, Environment, Mass, Mission, Shape, Solver
 from tailglide.errors import ScenarioError
 from tailglide.gui.fields import field_specs
+from tailglide.gui.sections import ERROR_COLOUR, SectionForm, section_models, section_title
 from tailglide.gui.widgets import FieldEditor, PathEditor, SurrogatePathEditor, editor_for
 
-#: Form pages: (tab title, ((section key, group title, model), ...)).
+#: Form pages: (tab title, ((section key, group title, model), ...)). The model shown is the
+#: scenario model's own (a section model extended elsewhere shows its new keys); sections of the
+#: scenario model not listed here get a group each on the page :data:`MORE_PAGE`.
 PAGES = (
     ("Tail", (("shape", "Shape (two NACA sections)", Shape), ("mass", "Mass properties", Mass))),
     ("Aerodynamics", (("aero", "Aerodynamic source", Aero),)),
@@ -30,7 +33,8 @@ PAGES = (
 )
 #: Words of a message that name a field without its key.
 ALIASES = {"L1": "l1_c", "L2": "l2_c"}
-ERROR_COLOUR = "#c0392b"
+#: The page of the sections :data:`PAGES` does not list (new ones: they show up without a change here).
+MORE_PAGE = "More"
 #: [aero] keys naming a file, each used by the source of the same name only.
 AERO_FILES = ("table", "surrogate")
 #: Quiet time after the last edit before the scenario is validated [ms].
@@ -39,42 +43,22 @@ VALIDATE_DELAY_MS = 250
 SOURCE = "scenario"
 
 
-class SectionForm(QGroupBox):
-    """One section (or sub-section) of the scenario: a label and an editor per field."""
-
-    def __init__(self, title: str, model: type, path: str, custom: dict | None = None, parent=None):
-        super().__init__(title, parent)
-        self.path = path
-        self.editors: dict[str, FieldEditor] = {}  # dotted key -> editor, sub-sections included
-        self._own: dict[str, FieldEditor | SectionForm] = {}
-        layout = QFormLayout(self)
-        layout.setFieldGrowthPolicy(QFormLayout.FieldGrowthPolicy.AllNonFixedFieldsGrow)
-        layout.setLabelAlignment(Qt.AlignmentFlag.AlignRight)
-        for spec in field_specs(model):
-            key = f"{path}.{spec.name}"
-            if spec.kind == "model":
-                sub = SectionForm(spec.label, spec.model, key)
-                layout.addRow(sub)
-                self.editors.update(sub.editors)
-                self._own[spec.name] = sub
-                continue
-            editor = (custom or {}).get(spec.name, editor_for)(spec)
-            editor.setObjectName(key)
-            label = QLabel(spec.label)
-            label.setToolTip(editor.help)
-            layout.addRow(label, editor)
-            self.editors[key] = editor
-            self._own[spec.name] = editor
-
-    def data(self) -> dict:
-        return {name: (w.data() if isinstance(w, SectionForm) else w.value()) for name, w in self._own.items()}
-
-    def set_data(self, data: dict) -> None:
-        for name, w in self._own.items():
-            (w.set_data if isinstance(w, SectionForm) else w.set_value)(data[name])
-
-    def set_invalid(self, invalid: bool) -> None:
-        self.setStyleSheet(f"QGroupBox::title {{ color: {ERROR_COLOUR}; }}" if invalid else "")
+def form_pages(model: type[Scenario] = Scenario) -> list[tuple[str, list[tuple[str, str, type, bool]]]]:
+    """The pages of a form of ``model``: (tab title, [(section key, group title, section model,
+    optional), ...]), as :data:`PAGES` lays them out, each section's model taken from ``model``
+    (so keys added to a section appear), and every section :data:`PAGES` does not list on the
+    page :data:`MORE_PAGE`."""
+    sections = section_models(model)
+    pages, listed = [], set()
+    for title, groups in PAGES:
+        shown = [(key, group_title, *sections[key]) for key, group_title, _ in groups if key in sections]
+        listed.update(key for key, *_ in groups)
+        if shown:
+            pages.append((title, shown))
+    more = [(key, section_title(key, m), m, optional) for key, (m, optional) in sections.items() if key not in listed]
+    if more:
+        pages.append((MORE_PAGE, more))
+    return pages
 
 
 class ScenarioForm(QWidget):
@@ -83,8 +67,9 @@ class ScenarioForm(QWidget):
     #: The valid Scenario, or None, after each change.
     validated = Signal(object)
 
-    def __init__(self, parent=None):
+    def __init__(self, parent=None, *, model: type[Scenario] = Scenario):
         super().__init__(parent)
+        self.model = model  # the scenario model the form is built from and validates against
         self.source = SOURCE
         self.base_dir = "."
         self.scenario: Scenario | None = None
@@ -103,7 +88,7 @@ class ScenarioForm(QWidget):
         self._future: list[dict] = []  # changes undone (redo)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        name_spec = next(s for s in field_specs(Scenario) if s.name == "name")
+        name_spec = next(s for s in field_specs(model) if s.name == "name")
         self.name = editor_for(name_spec)
         self.name.setObjectName("name")
         top = QFormLayout()
@@ -113,12 +98,12 @@ class ScenarioForm(QWidget):
         layout.addWidget(self.tabs, 1)
         self.sections: dict[str, SectionForm] = {}
         self._page_of: dict[str, int] = {}
-        for title, sections in PAGES:
+        for title, groups in form_pages(model):
             page = QWidget()
             box = QVBoxLayout(page)
-            for key, group_title, model in sections:
+            for key, group_title, section_model, optional in groups:
                 custom = {"table": PathEditor, "surrogate": SurrogatePathEditor} if key == "aero" else None
-                self.sections[key] = SectionForm(group_title, model, key, custom)
+                self.sections[key] = SectionForm(group_title, section_model, key, custom, optional=optional)
                 box.addWidget(self.sections[key])
                 self._page_of[key] = self.tabs.count()
             if title == "Aerodynamics":
@@ -141,7 +126,11 @@ class ScenarioForm(QWidget):
         self.editor("aero.cmq_per_rad").given.toggled.connect(self._aero_enabled)
         for key, editor in self.editors().items():
             editor.changed.connect(lambda key=key: self._edited(key))
-        self.set_scenario(Scenario(name="paper_baseline"))
+        for form in self.sections.values():
+            for sub in (form, *form.subforms):
+                if sub.optional:
+                    sub.included.connect(lambda key=sub.path: self._edited(key))
+        self.set_scenario(model(name="paper_baseline"))
 
     # -- fields ----------------------------------------------------------------------------------
     def editors(self) -> dict[str, FieldEditor]:
@@ -276,7 +265,7 @@ class ScenarioForm(QWidget):
                  f"{editor.spec.allowed() or 'a number'}, or untick \"set\" for the automatic value"
                  for key, editor in self.editors().items() if getattr(editor, "blank", False)]
         try:
-            self.scenario = scenario_from_dict(self.data(), source=self.source, base_dir=self.base_dir)
+            self.scenario = self._scenario_from(self.data())
             self.errors = []
         except ScenarioError as exc:
             self.scenario, self.errors = None, str(exc).splitlines()
@@ -289,6 +278,22 @@ class ScenarioForm(QWidget):
         self._mark(self.errors)
         self.validated.emit(self.scenario)
         return self.scenario
+
+    def _scenario_from(self, data: dict) -> Scenario:
+        """The form's keys validated as the command line validates a file (for a scenario model
+        other than :class:`Scenario`, by that model with the same messages)."""
+        if self.model is Scenario:
+            return scenario_from_dict(data, source=self.source, base_dir=self.base_dir)
+        from pydantic import ValidationError
+
+        from tailglide.config.messages import format_validation_error
+
+        try:
+            return self.model.model_validate({**data, "base_dir": str(self.base_dir)})
+        except ValidationError as exc:
+            raise ScenarioError(format_validation_error(exc, self.source, self.model)) from None
+        except ValueError as exc:
+            raise ScenarioError(f"{self.source}: {exc}") from None
 
     def _mark(self, lines: list[str]) -> None:
         editors = self.editors()

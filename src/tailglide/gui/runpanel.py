@@ -140,7 +140,7 @@ class RunPanel(QGroupBox):
 
     def _parameter_options(self) -> QWidget:
         from tailglide.gui.fields import field_specs
-        from tailglide.gui.forms import PAGES
+        from tailglide.gui.forms import form_pages
 
         page = QWidget()
         form = QFormLayout(page)
@@ -155,8 +155,8 @@ class RunPanel(QGroupBox):
                 elif spec.kind == "float":
                     self.parameter.addItem(f"{path}.{spec.name} ({spec.label})", f"{path}.{spec.name}")
 
-        for _title, sections in PAGES:
-            for key, _group, model in sections:
+        for _title, sections in form_pages():
+            for key, _group, model, _optional in sections:
                 if key in ("shape", "mass", "deployment", "mission", "aero"):
                     add(model, key)
         self.parameter.setCurrentIndex(max(self.parameter.findData("shape.l1_c"), 0))

@@ -201,18 +201,31 @@ class OptionalFloatEditor(FloatEditor):
 
 
 class ChoiceEditor(FieldEditor):
+    """One of a ``Literal``'s values, kept as the value itself (a number stays a number); an
+    optional choice offers "(not set)" for None."""
+
+    NOT_SET = "(not set)"
+
     def __init__(self, spec: FieldSpec, parent=None):
         super().__init__(spec, parent)
         self.combo = QComboBox()
-        self.combo.addItems([str(c) for c in spec.choices])
+        if spec.optional:
+            self.combo.addItem(self.NOT_SET, None)
+        for choice in spec.choices:
+            self.combo.addItem(str(choice), choice)
         self._layout.addWidget(self.combo)
         self.combo.currentIndexChanged.connect(lambda _: self.changed.emit())
 
     def value(self):
-        return self.combo.currentText()
+        return self.combo.currentData()
 
     def set_value(self, value) -> None:
-        self.combo.setCurrentText(str(value))
+        index = next((i for i in range(self.combo.count()) if self.combo.itemData(i) == value
+                      and type(self.combo.itemData(i)) is type(value)), -1)
+        if index < 0:  # a value not among the choices (the validation names it): shown as typed
+            self.combo.setCurrentText(str(value))
+        else:
+            self.combo.setCurrentIndex(index)
 
 
 class TextEditor(FieldEditor):
@@ -243,6 +256,36 @@ class IntEditor(TextEditor):
             return int(text)
         except ValueError:
             return text  # the validation names it: "input should be a valid integer"
+
+
+class ListEditor(TextEditor):
+    """A list of numbers typed as "1, 2.5, 4" (a list or tuple key); text that is not numbers is
+    passed on as typed, so the validation names it."""
+
+    def __init__(self, spec: FieldSpec, parent=None):
+        super().__init__(spec, parent)
+        self.edit.setPlaceholderText("numbers separated by commas")
+
+    def value(self):
+        text = self.edit.text().strip()
+        if not text:
+            return None if self.spec.optional else []
+        try:
+            return [_number(part) for part in text.strip("[]()").split(",") if part.strip()]
+        except ValueError:
+            return text
+
+    def set_value(self, value) -> None:
+        self.edit.setText("" if value is None else ", ".join(repr(v) if isinstance(v, float) else str(v)
+                                                             for v in value))
+
+
+def _number(text: str) -> int | float:
+    text = text.strip()
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
 
 
 class BoolEditor(FieldEditor):
@@ -288,7 +331,8 @@ class SurrogatePathEditor(PathEditor):
     PLACEHOLDER = "NetCDF file of a saved surrogate"
 
 
-EDITORS = {"float": FloatEditor, "choice": ChoiceEditor, "str": TextEditor, "int": IntEditor, "bool": BoolEditor}
+EDITORS = {"float": FloatEditor, "choice": ChoiceEditor, "str": TextEditor, "int": IntEditor, "bool": BoolEditor,
+           "list": ListEditor}
 
 
 def editor_for(spec: FieldSpec) -> FieldEditor:
