@@ -33,9 +33,12 @@ class ExportMixin:
 
     def export_results(self, path: str | Path | None = None) -> bool:
         """Write the result shown (a file dialog when ``path`` is None) in the worker thread; the
-        status bar says what was written (:attr:`exported`). False if nothing was started."""
+        status bar says what was written (:attr:`exported`). False if nothing was started. On the
+        Stability page, its report (:meth:`tailglide.gui.stability.StabilityPanel.export`)."""
         from tailglide.gui import export
 
+        if self.plots.currentWidget() is self.view.stability:  # that page's report (JSON or CSV)
+            return self.view.stability.export(path)
         if self.result is None:
             self._message(QMessageBox.Icon.Information, "Nothing to export",
                           "Run a flight, a sweep or a campaign first.")
@@ -84,6 +87,8 @@ class ExportMixin:
         from tailglide.io import save_figure
 
         canvas = self.plots.currentWidget()
+        if not isinstance(canvas, PlotCanvas):  # a page with a figure in it (Views, Stability)
+            canvas = getattr(canvas, "canvas", None)
         if not isinstance(canvas, PlotCanvas) or not canvas.has_plot:
             self._message(QMessageBox.Icon.Information, "No figure", "The tab shown has no figure to export.")
             return None

@@ -11,6 +11,7 @@ from tailglide.gui.compare import ComparePanel
 from tailglide.gui.figures import campaign_figure, optimization_rows, overlay_figure
 from tailglide.gui.results import ResultTable, VerdictPanel, in_words, statistics_rows
 from tailglide.gui.runs import RunResult
+from tailglide.gui.stability import StabilityPanel
 from tailglide.gui.trajviews import ViewsPanel
 
 #: Trajectories of a campaign drawn in the six panels (the first ones; all are in the file).
@@ -32,10 +33,11 @@ class ResultsView(QSplitter):
         self.histograms = PlotCanvas("Run a Monte Carlo campaign to see its histograms and P(success)")
         self.views = ViewsPanel()
         self.compare = ComparePanel()
+        self.stability = StabilityPanel()
         for widget, title in ((self.trajectory, "Trajectory"), (self.views, "Views"), (self.compare, "Compare"),
                               (self.study, "Studies"), (self.shape, "Shape"), (self.aero, "Aerodynamics"),
                               (self.dispersion, "Dispersion"), (self.footprint, "Footprint"),
-                              (self.histograms, "Histograms"), (self.table, "Table")):
+                              (self.histograms, "Histograms"), (self.stability, "Stability"), (self.table, "Table")):
             self.tabs.addTab(widget, title)
         self.verdict = VerdictPanel()
         self.addWidget(self.tabs)

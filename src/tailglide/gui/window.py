@@ -159,6 +159,7 @@ class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
     def _validated(self, scenario: Scenario | None) -> None:
         self._update_title()  # the modified mark follows every edit
         self._draw_shape()
+        self.view.stability.request(scenario)  # recomputed while its tab is shown
         self.run_panel.set_form_release(scenario)
         if scenario is None:
             self.form.set_checking(False)
@@ -302,6 +303,7 @@ class MainWindow(FilesMixin, ExportMixin, ReportMixin, QMainWindow):
         if self.exporting():
             self.export_thread.wait()  # a file half-written is never left: let it finish
         self.previewer.wait()
+        self.view.stability.wait()
         self.save_layout()
         QApplication.instance().removeEventFilter(self)
         super().closeEvent(event)
