@@ -20,6 +20,8 @@ from test_gui import TIMEOUT_MS, _answers, _private_cache, _private_settings, wi
 
 pytest.importorskip("pytestqt", reason="GUI tests need pytest-qt")
 
+from PySide6.QtCore import Qt  # noqa: E402
+
 from tailglide.gui.stability import StabilityPanel, report_job  # noqa: E402
 from tailglide.gui.stability_rows import csv_text, find_modes, mode_rows  # noqa: E402
 
@@ -108,7 +110,7 @@ def test_cancel_during_the_lateral_derivatives(qtbot, gui):
     panel.lateral.setChecked(True)
     gui.plots.setCurrentWidget(panel)
     qtbot.waitUntil(lambda: panel.thread is not None and "lateral" in panel.progress.toolTip(), timeout=TIMEOUT_MS)
-    qtbot.mouseClick(panel.cancel_button, pytest.importorskip("PySide6.QtCore").Qt.MouseButton.LeftButton)
+    qtbot.mouseClick(panel.cancel_button, Qt.MouseButton.LeftButton)
     qtbot.waitUntil(lambda: not panel.busy(), timeout=TIMEOUT_MS)
     assert panel.report is None and "cancelled" in panel.heading.text()
 

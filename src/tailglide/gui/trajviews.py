@@ -1,6 +1,8 @@
 """The "Views" tab: the flights of the result shown, as altitude against range over the defended
 zone with the UAV's path, as α, CL and q against time, or as any variables against any other
-(:mod:`tailglide.plots.views`)."""
+(:mod:`tailglide.plots.views`). Flights that carry a cross range ``y`` (a 6-DOF flight) add
+their ground track; with sideslip ``beta`` and bank ``phi``, panels of both against time. Only
+the variables the flights have are offered, so a 3-DOF flight's tab is as it was."""
 
 from __future__ import annotations
 
@@ -9,34 +11,29 @@ from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QListWidget, QList
 
 from tailglide.gui.canvas import PlotCanvas
 
-VIEWS = ("altitude against range (defended zone)", "α, CL, q against time", "chosen variables")
+#: The views: id -> (title, variables the flights need).
+VIEWS = {
+    "zone": ("altitude against range (defended zone)", ()),
+    "time": ("α, CL, q against time", ()),
+    "track": ("ground track (cross range y against range x)", ("y",)),
+    "lateral": ("sideslip β and bank φ against time", ("beta", "phi")),
+    "chosen": ("chosen variables", ()),
+}
 
 
 class ViewsPanel(QWidget):
     def __init__(self, parent=None):
         super().__init__(parent)
-        from tailglide.plots.views import TIME_VIEW, VARIABLES
-
         self.flights: list = []
         self.labels: list[str] = []
         self.scenario = None
         self.view = QComboBox()
-        self.view.addItems(VIEWS)
         self.x = QComboBox()
-        for name, label in VARIABLES.items():
-            self.x.addItem(label, name)
         self.ys = QListWidget()
         self.ys.setMaximumHeight(90)
         self.ys.setFlow(QListWidget.Flow.LeftToRight)
         self.ys.setWrapping(True)
-        for name, label in VARIABLES.items():
-            if name == "time":
-                continue
-            item = QListWidgetItem(label)
-            item.setData(Qt.ItemDataRole.UserRole, name)
-            item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
-            item.setCheckState(Qt.CheckState.Checked if name in TIME_VIEW else Qt.CheckState.Unchecked)
-            self.ys.addItem(item)
+        self._offer([])
         top = QHBoxLayout()
         top.addWidget(QLabel("view"))
         top.addWidget(self.view, 1)
@@ -53,8 +50,43 @@ class ViewsPanel(QWidget):
         self.ys.itemChanged.connect(lambda _item: self.refresh())
         self._enable()
 
+    def _offer(self, flights) -> None:
+        """The views and variables ``flights`` have (all of a 3-DOF flight's before any flight),
+        keeping what was chosen where it still exists."""
+        from tailglide.plots.views import SIX_DOF_VARIABLES, TIME_VIEW, VARIABLES, available
+
+        names = available(flights) if flights else [n for n in VARIABLES if n not in SIX_DOF_VARIABLES]
+        view, x = self.view.currentData(), self.x.currentData()
+        checked = set(self.chosen_variables()) if self.ys.count() else set(TIME_VIEW)
+        for widget in (self.view, self.x, self.ys):
+            widget.blockSignals(True)
+        self.view.clear()
+        for key, (title, needs) in VIEWS.items():
+            if all(n in names for n in needs):
+                self.view.addItem(title, key)
+        self.view.setCurrentIndex(max(self.view.findData(view), 0))
+        self.x.clear()
+        for name in names:
+            self.x.addItem(VARIABLES[name], name)
+        self.x.setCurrentIndex(max(self.x.findData(x), 0))
+        self.ys.clear()
+        for name in names:
+            if name == "time":
+                continue
+            item = QListWidgetItem(VARIABLES[name])
+            item.setData(Qt.ItemDataRole.UserRole, name)
+            item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
+            item.setCheckState(Qt.CheckState.Checked if name in checked else Qt.CheckState.Unchecked)
+            self.ys.addItem(item)
+        for widget in (self.view, self.x, self.ys):
+            widget.blockSignals(False)
+
+    def views(self) -> list[str]:
+        """The ids of the views offered (:data:`VIEWS`)."""
+        return [self.view.itemData(i) for i in range(self.view.count())]
+
     def _enable(self) -> None:
-        chosen = self.view.currentIndex() == 2
+        chosen = self.view.currentData() == "chosen"
         self.x.setEnabled(chosen)
         self.ys.setEnabled(chosen)
 
@@ -64,6 +96,7 @@ class ViewsPanel(QWidget):
 
     def set_flights(self, flights, labels, scenario) -> None:
         self.flights, self.labels, self.scenario = list(flights), list(labels), scenario
+        self._offer(self.flights)
         self.refresh()
 
     def refresh(self) -> None:
@@ -72,15 +105,18 @@ class ViewsPanel(QWidget):
         self._enable()
         if not self.flights:
             return
-        index = self.view.currentIndex()
-        if index == 0:
-            m = self.scenario.mission
+        view, m = self.view.currentData(), self.scenario.mission
+        if view == "zone":
             self.canvas.plot(views.zone_figure, self.flights, self.labels, zone_radius_m=m.zone_radius_m,
                              uav_altitude_m=m.uav_altitude_m, uav_speed_m_s=m.uav_speed_m_s,
                              crossing_time_s=m.crossing_time_s)
-        elif index == 1:
-            self.canvas.plot(views.variables_figure, self.flights, self.labels, "time", views.TIME_VIEW,
-                             title=self.scenario.name)
+        elif view == "track":
+            self.canvas.plot(views.ground_track_figure, self.flights, self.labels, zone_radius_m=m.zone_radius_m,
+                             uav_altitude_m=m.uav_altitude_m, crossing_time_s=m.crossing_time_s)
+        elif view in ("time", "lateral"):
+            ys = views.TIME_VIEW if view == "time" else views.LATERAL_VIEW
+            self.canvas.plot(views.variables_figure, self.flights, self.labels, "time", ys, title=self.scenario.name)
         else:
             self.canvas.plot(views.variables_figure, self.flights, self.labels, self.x.currentData(),
                              self.chosen_variables(), title=self.scenario.name)
+

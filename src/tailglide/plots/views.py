@@ -18,16 +18,64 @@ VARIABLES = {
     "w": "body speed w [m/s]", "q": "pitch rate q [deg/s]", "theta": "pitch angle θ [deg]",
     "alpha": "angle of attack α [deg]", "gamma": "flight-path angle γ [deg]", "CL": "CL", "CD": "CD",
     "Cm": "Cm", "reynolds": "Reynolds number",
+    # a 6-DOF flight's (offered only when the Dataset has them)
+    "y": "cross range y [m]", "v": "body speed v [m/s]", "p": "roll rate p [deg/s]", "r": "yaw rate r [deg/s]",
+    "phi": "bank angle φ [deg]", "psi": "heading ψ [deg]", "beta": "sideslip β [deg]",
 }
-ANGLES = {"q", "theta", "alpha", "gamma"}
+ANGLES = {"q", "theta", "alpha", "gamma", "p", "r", "phi", "psi", "beta"}
 #: The standard set of the "α, CL, q against time" view.
 TIME_VIEW = ("alpha", "CL", "q")
+#: The variables only a 6-DOF flight has.
+SIX_DOF_VARIABLES = ("y", "v", "p", "r", "phi", "psi", "beta")
+#: The sideslip and bank panels of a flight that has them.
+LATERAL_VIEW = ("beta", "phi")
 
 
 def values(ds, name: str) -> np.ndarray:
-    """A variable (or the time) of a trajectory Dataset as plotted: angles in degrees."""
+    """A variable (or the time) of a trajectory Dataset as plotted: angles (and rates) in degrees,
+    known by name or by their units "rad", "rad s-1"."""
     v = np.asarray(ds[name].values, dtype=float)
-    return np.degrees(v) if name in ANGLES else v
+    angle = name in ANGLES or ds[name].attrs.get("units") in ("rad", "rad s-1", "rad/s")
+    return np.degrees(v) if angle else v
+
+
+def available(datasets) -> list[str]:
+    """The names of :data:`VARIABLES` every Dataset of ``datasets`` has (the time always)."""
+    return [name for name in VARIABLES if name == "time" or all(name in ds.variables for ds in datasets)]
+
+
+def ground_track_figure(datasets, labels, *, zone_radius_m: float | None = None, uav_altitude_m: float = 0.0,
+                        crossing_time_s: float | None = None, fig=None):
+    """The ground track, cross range y against range x (equal scales), of each flight that has
+    ``y``; with the zone, the defended hemisphere's footprint on the ground (radius R, its centre
+    at the middle of the UAV's chord, so released at x = 0 on its edge at H2), the circle it
+    cuts at H2 and the UAV's path along y = 0; dots: each flight at T_b."""
+    fig = fig if fig is not None else _figure(figsize=(9, 5), layout="constrained")
+    fig.clear()
+    ax = fig.subplots()
+    if zone_radius_m:
+        half = math.sqrt(max(zone_radius_m**2 - uav_altitude_m**2, 0.0))
+        phi = np.linspace(0.0, 2 * math.pi, 300)
+        ax.fill(half + zone_radius_m * np.cos(phi), zone_radius_m * np.sin(phi), color="#d6eaf8", alpha=0.6,
+                label=f"zone footprint (R = {zone_radius_m:g} m)")
+        ax.plot(half + half * np.cos(phi), half * np.sin(phi), color="#5dade2", lw=0.8, ls=":",
+                label=f"zone at H2 = {uav_altitude_m:g} m")
+        ax.plot([0.0, 2 * half], [0.0, 0.0], color="#7f8c8d", lw=2, ls="--", label="UAV path")
+    for ds, label in zip(datasets, labels):
+        (line,) = ax.plot(values(ds, "x"), values(ds, "y"), lw=1.6, label=label or "_nolegend_")
+        t = values(ds, "time")
+        if crossing_time_s is not None and t[0] <= crossing_time_s <= t[-1]:
+            ax.plot(np.interp(crossing_time_s, t, values(ds, "x")), np.interp(crossing_time_s, t, values(ds, "y")),
+                    "o", color=line.get_color(), ms=6)
+    ax.set_xlabel(VARIABLES["x"])
+    ax.set_ylabel(VARIABLES["y"])
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("ground track (seen from above)" + (f"; dots: each flight at T_b = {crossing_time_s:.2f} s"
+                                                      if crossing_time_s is not None else ""), fontsize=10)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, loc="upper right")
+    ax.grid(True, alpha=0.3)
+    return fig
 
 
 def zone_figure(datasets, labels, *, zone_radius_m: float, uav_altitude_m: float, uav_speed_m_s: float,
