@@ -9,6 +9,8 @@ The window's remembered layout is not used (settings go to a temporary folder).
     python scripts/screenshot_gui.py --out docs/gui_compare.png --then deployment.posture_deg=4 --tab Compare
     python scripts/screenshot_gui.py --out docs/gui_optimize.png --mode "Shape optimisation" --form-tab Optimise \\
         --set optimize.method=grid --set optimize.grid_parts=6 --set optimize.surrogate_shapes=0 --tab Studies
+    python scripts/screenshot_gui.py --out docs/gui_stability.png --set mass.cg_z_m=-0.1 \\
+        --set mass.static_margin_c=0.03 --tab Stability --lateral
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ def main() -> int:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="Form field before the run")
     parser.add_argument("--then", action="append", default=[], metavar="KEY=VALUE",
                         help="Form field changed for a second run (both kept in Compare)")
+    parser.add_argument("--lateral", action="store_true", help="Tick the Stability tab's lateral derivatives")
     args = parser.parse_args()
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     from PySide6.QtCore import QSettings
@@ -91,6 +94,8 @@ def main() -> int:
     for tabs, title in ((window.plots, args.tab), (window.form.tabs, args.form_tab)):
         index = next((i for i in range(tabs.count()) if tabs.tabText(i) == title), 0)
         tabs.setCurrentIndex(index)
+    window.view.stability.lateral.setChecked(args.lateral)
+    wait(lambda: not window.view.stability.busy())  # the Stability tab's report, when it is shown
     window.run_panel.run_button.setFocus()  # no text cursor in the picture
     for _ in range(10):
         app.processEvents()

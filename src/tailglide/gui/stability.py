@@ -112,6 +112,7 @@ class StabilityPanel(QWidget):
         self.progress.setMaximumWidth(120)
         self.progress.setRange(0, 1)
         self.progress.setTextVisible(False)
+        self.progress.setVisible(False)
         top = QHBoxLayout()
         for w in (self.lateral, self.progress, self.cancel_button, self.json_button, self.csv_button):
             top.addWidget(w)
@@ -123,13 +124,14 @@ class StabilityPanel(QWidget):
         tables = QWidget()
         box = QVBoxLayout(tables)
         box.setContentsMargins(0, 0, 0, 0)
-        for title, table in (("trim point", self.trim_table), ("linear modes", self.mode_table),
-                             ("lateral-directional derivatives (body axes, about the cg; per rad, rates as p b/2V, "
-                              "r b/2V)", self.lateral_table)):
+        for title, table, stretch in (("trim point", self.trim_table, 3), ("linear modes", self.mode_table, 2),
+                                      ("lateral-directional derivatives (body axes, about the cg; per rad, rates as "
+                                       "p b/2V, r b/2V)", self.lateral_table, 2)):
             label = QLabel(title)
             label.setStyleSheet("font-weight: bold;")
+            label.setWordWrap(True)
             box.addWidget(label)
-            box.addWidget(table, 1)
+            box.addWidget(table, stretch)
             table.setProperty("title_label", label)
         self.canvas = PlotCanvas("Eigenvalues of the modes appear here")
         split = QSplitter(Qt.Orientation.Horizontal)
@@ -137,6 +139,7 @@ class StabilityPanel(QWidget):
         split.addWidget(self.canvas)
         split.setStretchFactor(0, 1)
         split.setStretchFactor(1, 1)
+        split.setSizes([500, 500])  # the figure half the page (its two panels are squeezed otherwise)
         layout = QVBoxLayout(self)
         layout.addLayout(top)
         layout.addWidget(self.heading)
@@ -200,6 +203,7 @@ class StabilityPanel(QWidget):
         thread.finished.connect(lambda: self._release(thread))
         self.thread = thread
         self.progress.setRange(0, 0)
+        self.progress.setVisible(True)
         self.cancel_button.setEnabled(True)
         self._mark()
         thread.start()
@@ -209,6 +213,7 @@ class StabilityPanel(QWidget):
             self.thread = None
         thread.deleteLater()
         self.progress.setRange(0, 1)
+        self.progress.setVisible(False)
         self.cancel_button.setEnabled(False)
         self._mark()
 

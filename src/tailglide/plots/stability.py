@@ -38,11 +38,11 @@ def _panel(ax, modes, title: str) -> None:
     lim = radius
     ax.set_xlim(-lim, max(0.25 * lim, 1.15 * max((p.real for p in points), default=0.0)))
     ax.set_ylim(-lim, lim)
-    ax.set_xlabel("real part [1/s]  (left: decays)")
-    ax.set_ylabel("imaginary part [rad/s]")
+    ax.set_xlabel("Re λ [1/s] (left: decays)")
+    ax.set_ylabel("Im λ [rad/s]")
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="best")
 
 
 def root_locus_figure(modes, *, title: str | None = None, fig=None):
