@@ -161,3 +161,14 @@ def test_any_mode_the_report_lists_is_shown(qtbot, tmp_path):
     assert float(value[("trim", "", "static_margin_c")]) == base.trim.static_margin_c
     assert value[("mode", "spiral", "time_to_half_s")] == ""  # NaN: empty, as JSON's null
     assert mode_rows(report.to_dict())[4]["kind"] == "real roots"
+
+
+def test_ctrl_e_on_the_page_exports_the_report_and_its_figure(qtbot, gui, tmp_path):
+    """On the Stability page, Export results writes the report (the suffix chooses CSV or JSON)
+    and Export figure the eigenvalue figure (the page is not itself a canvas)."""
+    panel = shown_report(qtbot, gui)
+    assert gui.export_results(tmp_path / "report.csv")
+    qtbot.waitUntil(lambda: not panel.exporting(), timeout=TIMEOUT_MS)
+    assert (tmp_path / "report.csv").read_text() == csv_text(panel.report.to_dict())
+    assert gui.export_figure(tmp_path / "modes.png") == tmp_path / "modes.png"
+    assert (tmp_path / "modes.png").stat().st_size > 0

@@ -38,6 +38,10 @@ def flight(lateral: bool) -> xr.Dataset:
                       coords={"time": ("time", T, {"units": "s"})})
 
 
+def titles(panel):
+    return [panel.view.itemText(i) for i in range(panel.view.count())]
+
+
 def line_data(fig, label):
     return [line.get_xydata() for ax in fig.axes for line in ax.lines if line.get_label() == label]
 
@@ -48,6 +52,9 @@ def test_six_dof_variables_add_the_ground_track_and_lateral_panels(qtbot):
     panel.show()
     ds = flight(lateral=True)
     panel.set_flights([ds], ["6-DOF"], tailglide.Scenario(name="crosswind"))
+    assert titles(panel) == ["altitude against range (defended zone)", "α, CL, q against time",
+                             "ground track (cross range y against range x)", "sideslip β and bank φ against time",
+                             "chosen variables"]
     assert panel.views() == ["zone", "time", "track", "lateral", "chosen"]
     panel.view.setCurrentIndex(panel.views().index("track"))
     (track,) = line_data(panel.canvas.figure, "6-DOF")
@@ -104,6 +111,7 @@ def test_results_page_of_a_six_dof_flight(qtbot):
     view.show()
     view.show_result(RunResult("flight", scenario, flight=ds))
     assert view.verdict.values["range"].text().startswith(f"{ds.attrs['range_at_crossing_m']:.1f} m")
+    assert "ground track (cross range y against range x)" in titles(view.views)
     assert {"track", "lateral"} <= set(view.views.views())
     view.tabs.setCurrentWidget(view.views)
     view.views.view.setCurrentIndex(view.views.views().index("track"))

@@ -277,7 +277,7 @@ class StabilityPanel(QWidget):
             colour = GOOD if r.trim is not None and "stable steady glide" in r.reason else "black"
             if self.stale:
                 why = self.message or ("recomputing…" if self.busy() else
-                                       "shown again when this page is visible" if not self.isVisible() else "waiting")
+                                       "recomputed when this page is shown" if not self.isVisible() else "waiting")
                 text = f"STALE (the form has changed since; {why})\n{text}"
                 colour = STALE
         self.heading.setText(text)
