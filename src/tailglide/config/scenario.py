@@ -67,6 +67,16 @@ class Mass(BaseModel):
     """Pitch moment of inertia about the centre of gravity [kg m^2], 1e-10 to 1e6, and its radius
     of gyration sqrt(iy / mass) 0.05 to 20 chords; default: the two sections as thin uniform
     plates of half the mass each (see :func:`tailglide.flight.setup.default_inertia_kg_m2`)."""
+    ix_kg_m2: Annotated[float, Field(ge=1e-10, le=1e6)] | None = None
+    """6-DOF model only: roll moment of inertia about the cg (body x, forward) [kg m^2], 1e-10 to
+    1e6; default from the geometry (:mod:`tailglide.flight.mass`). The tensor must be positive
+    definite."""
+    iz_kg_m2: Annotated[float, Field(ge=1e-10, le=1e6)] | None = None
+    """6-DOF model only: yaw moment of inertia about the cg (body z, down) [kg m^2], 1e-10 to 1e6;
+    default from the geometry."""
+    ixz_kg_m2: Annotated[float, Field(ge=-1e6, le=1e6)] | None = None
+    """6-DOF model only: product of inertia I_xz = integral of x z dm in body axes [kg m^2],
+    -1e6 to 1e6 with ix_kg_m2 * iz_kg_m2 > ixz_kg_m2^2; default from the geometry."""
     static_margin_c: Annotated[float, Field(ge=-1, le=2)] = 0.10
     """Used when ``cg_x_m`` is not given: the centre of gravity is this many chords ahead of the
     neutral point computed by the aerodynamic model [chords], -1 to 2."""
@@ -132,6 +142,15 @@ class Deployment(BaseModel):
     """Angle of the velocity to the horizontal at release (0 = horizontal, so alpha0 = posture) [deg], -90 to 90."""
     pitch_rate_deg_s: Annotated[float, Field(ge=-3600, le=3600)] = 0.0
     """Pitch rate at release [deg/s], -3600 to 3600."""
+    sideslip_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
+    """6-DOF model only: sideslip beta0 at release, positive with the wind from the right [deg],
+    between -90 and 90 (exclusive)."""
+    bank_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
+    """6-DOF model only: bank (roll) angle phi0 at release, right wing down positive [deg], -180 to 180."""
+    roll_rate_deg_s: Annotated[float, Field(ge=-3600, le=3600)] = 0.0
+    """6-DOF model only: roll rate p at release [deg/s], -3600 to 3600."""
+    yaw_rate_deg_s: Annotated[float, Field(ge=-3600, le=3600)] = 0.0
+    """6-DOF model only: yaw rate r at release [deg/s], -3600 to 3600."""
 
 
 class Mission(BaseModel):
@@ -193,6 +212,31 @@ class Environment(BaseModel):
     atmosphere: Literal["isa", "frozen"] = "isa"
     """"isa": ICAO standard atmosphere at the current height; "frozen": the release-height values
     throughout (used for closed-form checks)."""
+
+
+class Dynamics(BaseModel):
+    """[dynamics]: which equations fly the tail."""
+
+    model_config = _MODEL
+    model: Literal["3dof", "6dof"] = "3dof"
+    """"3dof": the paper's longitudinal model in the vertical plane; "6dof": the rigid body in
+    three dimensions (quaternion attitude, lateral-directional derivatives of the duct)."""
+
+
+#: Keys that only the 6-DOF model flies (section, key): a 3-DOF scenario refuses them when not 0/None.
+SIX_DOF_KEYS = (("deployment", "sideslip_deg"), ("deployment", "bank_deg"), ("deployment", "roll_rate_deg_s"),
+                ("deployment", "yaw_rate_deg_s"), ("mass", "ix_kg_m2"), ("mass", "iz_kg_m2"),
+                ("mass", "ixz_kg_m2"))
+
+
+def _check_six_dof_keys(scenario: "Scenario") -> None:
+    if scenario.dynamics.model == "6dof":
+        return
+    for section, key in SIX_DOF_KEYS:
+        value = getattr(getattr(scenario, section), key)
+        if value not in (None, 0.0):
+            raise ValueError(f"{section}.{key} = {value!r} is given but dynamics.model = '3dof', which flies in the "
+                             "vertical plane only; allowed: dynamics.model = '6dof', or leave the key out")
 
 
 Distribution = Literal["normal", "uniform"]
@@ -263,6 +307,7 @@ class Scenario(BaseModel):
     mission: Mission = Mission()
     solver: Solver = Solver()
     environment: Environment = Environment()
+    dynamics: Dynamics = Dynamics()
     deviations: Deviations = Deviations()
     optimize: Optimization = Optimization()
     base_dir: str = Field(default=".", exclude=True)
@@ -278,6 +323,7 @@ class Scenario(BaseModel):
     @model_validator(mode="after")
     def _keys_agree(self) -> "Scenario":
         check_scenario(self)
+        _check_six_dof_keys(self)
         return self
 
     @property
