@@ -59,6 +59,13 @@ def _summary(sc, a) -> str:
     lines += [
         f"{'range at ' + at:<20}{a['range_at_crossing_m']:.1f} m   (zone chord {a['chord_length_m']:.1f} m)",
         f"{'altitude at ' + at:<20}{a['height_at_crossing_m']:.1f} m   (released at {sc.deployment.altitude_m:g} m)",
+    ]
+    if a.get("dynamics_model") == "6dof":
+        lines.append(f"{'drift at ' + at:<20}{a['drift_at_crossing_m']:+.2f} m   (earth y, right of the release "
+                     "heading)")
+        if a.get("reached_ground"):
+            lines.append(f"drift at ground     {a['drift_at_ground_m']:+.2f} m")
+    lines += [
         f"minimum speed       {a['min_airspeed_m_s']:.2f} m/s",
         f"above ground        {yes[a['above_ground']]}",
         f"inside zone chord   {yes[a['inside_chord']]}",

@@ -184,8 +184,16 @@ def check_options(scenario: Scenario, n_samples, chunk_size, workers, output_int
                             f"{scenario.t_end_s:g} s")
 
 
+def refuse_six_dof(scenario: Scenario, command: str) -> None:
+    """Campaigns fly the 3-DOF model only (for now): say so for a 6-DOF scenario."""
+    if scenario.dynamics.model != "3dof":
+        raise ScenarioError(f"dynamics.model = '{scenario.dynamics.model}': {command} flies the 3-DOF model only; "
+                            "allowed: dynamics.model = '3dof' (tailglide simulate flies a single 6-DOF flight)")
+
+
 def plan_campaign(scenario: Scenario, n_samples: int, output_interval_s: float, chunk_size: int) -> Plan:
     """Prepare the flight (aerodynamic table, step), fly the nominal sample, fix the identity and attributes."""
+    refuse_six_dof(scenario, "tailglide montecarlo")
     setup, m = prepare(scenario), scenario.mission
     # the whole campaign's steps and stored trajectories (float32), before anything is flown
     check_budget(scenario, setup.dt_s, n_flights=int(n_samples), output_interval_s=float(output_interval_s),

@@ -54,7 +54,14 @@ def simulate(scenario: Scenario):
     >>> ds = tailglide.simulate(tailglide.Scenario())
     >>> bool(ds.attrs["above_ground"])
     True
+
+    With ``dynamics.model = "6dof"`` the flight is the 6-DOF model's
+    (:func:`tailglide.studies.simulate6.simulate6`, the variables of its ``VARIABLES6``).
     """
+    if scenario.dynamics.model == "6dof":
+        from tailglide.studies.simulate6 import simulate6
+
+        return simulate6(scenario)
     setup = prepare(scenario)
     check_budget(scenario, setup.dt_s, output_interval_s=scenario.solver.output_interval_s,
                  n_variables=len(VARIABLES) + 1)

@@ -92,6 +92,9 @@ def case_scenarios(scenario: Scenario, study: Study, ref: FlightSetup) -> list[S
 
 def run_study(scenario: Scenario, study: Study):
     """Fly every case of ``study`` as one batch; a Dataset over ``case`` and ``time``."""
+    from tailglide.studies.montecarlo import refuse_six_dof
+
+    refuse_six_dof(scenario, "tailglide sweep")
     ref = prepare(scenario)
     cases = case_scenarios(scenario, study, ref)
     dt = scenario.solver.dt_s or min(case_time_step_s(ref, c) for c in cases)
