@@ -65,6 +65,12 @@ def format_report(r) -> str:
         lines.append("lateral-directional derivatives of the duct (vortex lattice, body axes, about the cg; "
                      "per rad, rates as p b/2V, r b/2V):")
         lines += [f"  {k:<18}{round(v, 4) + 0.0:+.4f}" for k, v in r.lateral.items() if k.startswith("C")]
+    if r.roll_subsidence is not None:
+        i = r.inertia_kg_m2
+        lines.append(f"6-DOF lateral modes (I_x = {i['ix_kg_m2']:.4g}, I_z = {i['iz_kg_m2']:.4g}, "
+                     f"I_xz = {i['ixz_kg_m2']:.4g} kg m^2):")
+        for mode in (r.roll_subsidence, r.dutch_roll, r.spiral):
+            lines += _mode_lines(mode)
     return "\n".join(lines)
 
 
@@ -73,7 +79,8 @@ def format_report(r) -> str:
 def stability(
     scenario: Optional[Path] = ScenarioArg,
     json_out: bool = typer.Option(False, "--json", help="Print the report as JSON."),
-    lateral: bool = typer.Option(False, "--lateral", help="Add the duct's lateral-directional derivatives."),
+    lateral: bool = typer.Option(False, "--lateral", help="Add the duct's lateral-directional derivatives and the "
+                                 "6-DOF modes (roll subsidence, Dutch roll, spiral); always with dynamics.model 6dof."),
 ) -> None:
     """Trim (steady glide), static margin and linear modes (short period, phugoid) of a scenario."""
     from tailglide.studies.stability import stability_report

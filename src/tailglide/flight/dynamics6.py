@@ -174,7 +174,7 @@ def derivatives6(u, v, w, p, q, r, h, q0, q1, q2, q3, P, coef, air, k_cl, k_cd, 
         b = P[Q_SPAN]
         qbar_sl = 0.5 * rho * vel * vel * P[Q_AREA_LAT]
         ph, rh = p * b * 0.5 * inv_v, r * b * 0.5 * inv_v
-        fy = qbar_sl * (P[Q_LAT] * beta + P[Q_LAT + 3] * ph + P[Q_LAT + 6] * rh)
+        fy = qbar_sl * (P[Q_LAT] * beta + P[Q_LAT + 3] * ph + P[Q_LAT + 6] * rh) - drag * (va * inv_v)
         # the lateral derivatives are about the cg already: no transfer of the side force
         m_roll = qbar_sl * b * (P[Q_LAT + 1] * beta + P[Q_LAT + 4] * ph + P[Q_LAT + 7] * rh)
         m_yaw = qbar_sl * b * (P[Q_LAT + 2] * beta + P[Q_LAT + 5] * ph + P[Q_LAT + 8] * rh)

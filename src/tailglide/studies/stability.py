@@ -63,7 +63,8 @@ class StabilityReport:
     nearest alpha = 0 (its modes then show the divergence), and None when Cm about the cg has no
     zero in the table's angle range; ``reason`` says which. ``all_trims_deg`` lists every zero
     found there (angle [deg], statically stable). ``lateral`` holds the lateral-directional derivatives when
-    asked for (:mod:`tailglide.aero.lateral`).
+    asked for (:mod:`tailglide.aero.lateral`); with them come the 6-DOF modes ``roll_subsidence``,
+    ``dutch_roll`` and ``spiral`` (:mod:`tailglide.flight.linear6`) and the inertia tensor used.
     """
 
     scenario_name: str
@@ -78,6 +79,10 @@ class StabilityReport:
     jacobian: tuple[tuple[float, ...], ...] | None
     reason: str
     lateral: dict | None = None
+    roll_subsidence: Mode | None = None
+    dutch_roll: Mode | None = None
+    spiral: Mode | None = None
+    inertia_kg_m2: dict | None = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready data (complex eigenvalues as ``[re, im]``, NaN and inf as None)."""
@@ -113,7 +118,8 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
     The trim chosen is the statically stable zero of Cm about the cg nearest alpha = 0 (other
     zeros are listed; without a stable one, the unstable one nearest alpha = 0); the release speed
     is the first guess of the trim speed (Reynolds number). ``lateral``: also the duct's
-    lateral-directional derivatives of the scenario's shape, at the trim's CL.
+    lateral-directional derivatives of the scenario's shape, at the trim's CL, and the 6-DOF lateral
+    modes about the trim (also when ``dynamics.model = "6dof"``).
     """
     setup = prepare(scenario)
     dep = scenario.deployment
@@ -140,11 +146,12 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
         neutral_point_x_m=float(setup.cg_m[0] + margin * scenario.shape.chord_m), residual=t.residual)
     jac = jacobian(setup.model, t.state)
     short, phugoid = longitudinal_modes(jac)
-    lat = None
-    if lateral:
+    lat, modes6 = None, {}
+    if lateral or scenario.dynamics.model == "6dof":
         from tailglide.aero.lateral import duct_lateral_derivatives
 
         lat = duct_lateral_derivatives(scenario.shape.tail(), setup.cg_m, lift_coefficient=t.cl)
+        modes6 = _lateral_modes(scenario, setup, t, lat)
     if not stable:
         why = (f"no statically stable trim in the table's range {lo:g}...{hi:g} deg: the equilibrium nearest "
                "alpha = 0 is shown, where Cm about the cg increases with alpha (the cg is behind the neutral point)")
@@ -155,4 +162,24 @@ def stability_report(scenario: Scenario, *, lateral: bool = False) -> StabilityR
     else:
         why = "trims at CL < 0: the steady glide is inverted and goes back along the range (glide angle < -90 deg)"
     return StabilityReport(**base, trim=summary, short_period=short, phugoid=phugoid,
-                           jacobian=tuple(tuple(float(x) for x in row) for row in jac), reason=why, lateral=lat)
+                           jacobian=tuple(tuple(float(x) for x in row) for row in jac), reason=why, lateral=lat,
+                           **modes6)
+
+
+def _lateral_modes(scenario: Scenario, setup, t: TrimPoint, lat: dict) -> dict:
+    """Roll subsidence, Dutch roll and spiral of the 6-DOF Jacobian at the trim, and the inertia."""
+    import numpy as np
+
+    from tailglide.flight.dynamics6 import FlightModel6, quaternion_from_euler
+    from tailglide.flight.linear6 import jacobian6, lateral_block, lateral_modes
+    from tailglide.flight.mass import scenario_inertia
+
+    inertia = scenario_inertia(scenario, setup.cg_m, setup.iy_kg_m2)
+    tail = scenario.shape.tail()
+    model = FlightModel6.build(setup.model, inertia, lat, span_m=tail.span_m, lateral_area_m2=tail.reference_area_m2)
+    u, w, q, theta, _, h = t.state
+    state = np.array([0.0, 0.0, h, u, 0.0, w, *quaternion_from_euler(0.0, theta, 0.0), 0.0, q, 0.0])
+    roll, dutch, spiral = lateral_modes(lateral_block(jacobian6(model, state), theta))
+    names = ("ix_kg_m2", "iy_kg_m2", "iz_kg_m2", "ixz_kg_m2")
+    return dict(roll_subsidence=roll, dutch_roll=dutch, spiral=spiral,
+                inertia_kg_m2={k: float(getattr(inertia, k)) for k in names})
