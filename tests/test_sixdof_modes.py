@@ -118,3 +118,11 @@ def test_mode_names_follow_the_roots():
     assert spiral.eigenvalues[0] == pytest.approx(0.05) and spiral.time_to_double_s == pytest.approx(math.log(2) / 0.05)
     assert dutch.oscillatory and dutch.natural_frequency_rad_s == pytest.approx(math.sqrt(17.0))
     assert dutch.damping_ratio == pytest.approx(1.0 / math.sqrt(17.0))
+    # two complex pairs: roll and spiral merged into the lateral phugoid, the faster pair the Dutch roll
+    b = np.zeros((4, 4))
+    b[:2, :2] = [[-1.0, 1.2], [-1.2, -1.0]]
+    b[2:, 2:] = [[-3.0, 10.0], [-10.0, -3.0]]
+    joint, dutch, spiral = lateral_modes(b)
+    assert spiral is None and joint.name == "lateral phugoid" and dutch.name == "Dutch roll"
+    assert joint.natural_frequency_rad_s == pytest.approx(math.hypot(1.0, 1.2))
+    assert dutch.natural_frequency_rad_s == pytest.approx(math.hypot(3.0, 10.0))

@@ -70,7 +70,7 @@ def format_report(r) -> str:
         lines.append(f"6-DOF lateral modes (I_x = {i['ix_kg_m2']:.4g}, I_z = {i['iz_kg_m2']:.4g}, "
                      f"I_xz = {i['ixz_kg_m2']:.4g} kg m^2):")
         for mode in (r.roll_subsidence, r.dutch_roll, r.spiral):
-            lines += _mode_lines(mode)
+            lines += _mode_lines(mode) if mode is not None else []
     return "\n".join(lines)
 
 

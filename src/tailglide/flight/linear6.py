@@ -128,16 +128,20 @@ def _real_mode(name: str, root: complex) -> Mode:
     return Mode(name, (complex(lam),), False, abs(lam), math.nan, math.inf, half, double)
 
 
-def lateral_modes(a: np.ndarray) -> tuple[Mode, Mode, Mode]:
+def lateral_modes(a: np.ndarray) -> tuple[Mode, Mode, Mode | None]:
     """(roll subsidence, Dutch roll, spiral) of a 4 x 4 lateral matrix; a single real root's
-    ``natural_frequency_rad_s`` is its |lambda| (the inverse time constant)."""
+    ``natural_frequency_rad_s`` is its |lambda| (the inverse time constant). When the roots are
+    two complex pairs, roll and spiral have merged into one oscillation (the "lateral phugoid", or
+    coupled roll-spiral mode):
+    the slower pair is returned in the first place, named so, and the spiral is None."""
     eig = np.linalg.eigvals(np.asarray(a, dtype=float))
-    cplx = [e for e in eig if e.imag > 1e-12 * max(abs(e), 1e-300)]
+    cplx = sorted((e for e in eig if e.imag > 1e-12 * max(abs(e), 1e-300)), key=abs)
     real = sorted((complex(e.real) for e in eig if abs(e.imag) <= 1e-12 * max(abs(e), 1e-300)), key=abs)
+    if len(cplx) == 2:
+        return (classify_mode("lateral phugoid", (cplx[0], np.conj(cplx[0]))),
+                classify_mode("Dutch roll", (cplx[1], np.conj(cplx[1]))), None)
     if cplx:
         dutch = classify_mode("Dutch roll", (cplx[0], np.conj(cplx[0])))
-        spiral, roll = real[0], real[-1]
     else:  # four real roots: the middle two are the Dutch roll's overdamped pair
-        spiral, roll = real[0], real[-1]
         dutch = classify_mode("Dutch roll", (real[1], real[2]))
-    return _real_mode("roll subsidence", roll), dutch, _real_mode("spiral", spiral)
+    return _real_mode("roll subsidence", real[-1]), dutch, _real_mode("spiral", real[0])
