@@ -6,8 +6,9 @@
 Both models fly the paper's baseline (built-in aerodynamics, the lattice's lateral derivatives),
 the same batch of N releases with +-2 % CL/CD scaling and process noise on, at the same step and
 output grid, on the thread pool (the campaign path) and on the calling thread (the small-batch
-path), best of 3 each after a warm-up call (compilation excluded). Printed: time per sample-step of
-each model and the ratio 6-DOF / 3-DOF (issue target: at most ~2.5). The 6-DOF flights are
+path), the best of 5 interleaved timings each after a warm-up call (compilation excluded).
+Printed: time per sample-step of each model and the ratio 6-DOF / 3-DOF (issue target: at most
+~2.5). The 6-DOF flights are
 symmetric (no sideslip, wings level), so both models fly the same trajectories and the same
 number of steps.
 """
@@ -26,6 +27,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="200 flights instead of 2,000")
     parser.add_argument("--samples", type=int, default=None)
+    parser.add_argument("--repeat", type=int, default=5, help="interleaved timings of each model; the best is kept")
     args = parser.parse_args()
     n = args.samples or (200 if args.quick else 2000)
 
@@ -56,8 +58,10 @@ def main() -> None:
         try:
             integrate_batch(base.model, y3[:2], **{**kw, "factors": factors[:2], "noise_keys": kw["noise_keys"][:2]})
             integrate_batch6(s6.model, y6[:2], **{**kw, "factors": factors[:2], "noise_keys": kw["noise_keys"][:2]})
-            t3 = best_of(lambda: integrate_batch(base.model, y3, **kw), 3)
-            t6 = best_of(lambda: integrate_batch6(s6.model, y6, **kw), 3)
+            t3 = t6 = math.inf
+            for _ in range(args.repeat):  # interleaved, so a change of the machine's load hits both
+                t3 = min(t3, best_of(lambda: integrate_batch(base.model, y3, **kw), 1))
+                t6 = min(t6, best_of(lambda: integrate_batch6(s6.model, y6, **kw), 1))
         finally:
             integrate.numba.get_num_threads, integrate6.numba.get_num_threads = saved
         per3, per6 = t3 / (n * n_steps) * 1e9, t6 / (n * n_steps) * 1e9

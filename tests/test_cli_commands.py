@@ -400,9 +400,10 @@ def test_bench_simulate_quick():
 
 
 @covers("benchmarks/bench_surrogate.py", "benchmarks/bench_montecarlo.py", "benchmarks/bench_optimize.py",
-        "scripts/make_readme_figures.py")
+        "scripts/make_readme_figures.py", "benchmarks/bench_sixdof.py")
 @pytest.mark.parametrize("script", ["benchmarks/bench_surrogate.py", "benchmarks/bench_montecarlo.py",
-                                    "benchmarks/bench_optimize.py", "scripts/make_readme_figures.py"])
+                                    "benchmarks/bench_optimize.py", "scripts/make_readme_figures.py",
+                                    "benchmarks/bench_sixdof.py"])
 def test_long_scripts_parse_their_arguments(script):
     """The long scripts' own argument parsers (their imports are checked by
     test_every_tailglide_import_of_the_entry_points_resolves; full runs: test_long_scripts_run)."""
@@ -414,7 +415,8 @@ def test_long_scripts_parse_their_arguments(script):
 @BENCH_OPT_IN
 @pytest.mark.parametrize("args", [["benchmarks/bench_surrogate.py", "--quick", "--points", "1000"],
                                   ["benchmarks/bench_montecarlo.py", "--quick", "--repeat", "1"],
-                                  ["benchmarks/bench_optimize.py", "--quick", "--cases", "cost"]])
+                                  ["benchmarks/bench_optimize.py", "--quick", "--cases", "cost"],
+                                  ["benchmarks/bench_sixdof.py", "--quick", "--samples", "20", "--repeat", "1"]])
 def test_long_scripts_run(args):
     p = python(*args, timeout_s=1800)
     assert p.returncode == 0, clean(p)

@@ -76,8 +76,8 @@ def test_scenario_inertia_overrides_and_refuses():
      ["deployment.sideslip_deg = 90", "-90 < sideslip_deg < 90 deg"]),
     ({"dynamics": {"model": "6dof"}, "deployment": {"sideslip_deg": -95.0}}, ["deployment.sideslip_deg = -95"]),
     ({"dynamics": {"model": "5dof"}}, ["dynamics.model = \"5dof\"", "'3dof' or '6dof'"]),
-    ({"deployment": {"bank_deg": 5.0}}, ["deployment.bank_deg = 5.0", "dynamics.model = '3dof'", "allowed"]),
-    ({"mass": {"iz_kg_m2": 0.01}}, ["mass.iz_kg_m2 = 0.01", "dynamics.model = '6dof'"]),
+    ({"deployment": {"bank_deg": 5.0}}, ["[deployment] bank_deg = 5 is given", "[dynamics] model = '3dof'", "allowed"]),
+    ({"mass": {"iz_kg_m2": 0.01}}, ["[mass] iz_kg_m2 = 0.01", "[dynamics] model = '6dof'"]),
 ])
 def test_bad_scenario_keys_give_clear_errors(data, fragments):
     with pytest.raises(ScenarioError) as info:

@@ -235,8 +235,8 @@ def _check_six_dof_keys(scenario: "Scenario") -> None:
     for section, key in SIX_DOF_KEYS:
         value = getattr(getattr(scenario, section), key)
         if value not in (None, 0.0):
-            raise ValueError(f"{section}.{key} = {value!r} is given but dynamics.model = '3dof', which flies in the "
-                             "vertical plane only; allowed: dynamics.model = '6dof', or leave the key out")
+            raise ValueError(f"[{section}] {key} = {value:g} is given but [dynamics] model = '3dof', which flies in "
+                             "the vertical plane only; allowed: [dynamics] model = '6dof', or leave the key out")
 
 
 Distribution = Literal["normal", "uniform"]
