@@ -279,7 +279,8 @@ def integrate_batch6(
 
     The arguments are those of :func:`tailglide.flight.integrate.integrate_batch`; ``wind_m_s``
     is a steady, uniform wind (w_x, w_y, w_h) in earth axes [m/s] (h up), (0, 0, 0) by default.
-    The :class:`~tailglide.flight.integrate.BatchResult` holds 13 states per row.
+    The :class:`~tailglide.flight.integrate.BatchResult` holds 13 states per row; its
+    ``alpha_max_rad`` is taken from the inertial body velocity (the air-relative one in still air).
     """
     y0 = np.ascontiguousarray(np.atleast_2d(initial_states), dtype=float)
     n = y0.shape[0]
