@@ -13,7 +13,8 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "tailglide"
 
 #: Bottom to top. A package may import itself and any package before it, nothing after it.
-LAYERS = ["errors", "numba_cache", "io", "progress", "resume", "geometry", "atmosphere", "aero", "surrogate", "config",
+LAYERS = ["errors", "numba_cache", "io", "progress", "resume", "geometry", "atmosphere", "wind", "aero", "surrogate",
+          "config",
           "flight", "mission", "dask_plugins", "cluster", "cfd", "plots", "studies", "tailglide", "gui", "cli"]
 
 #: Third-party libraries only the named packages may import (first component of the module name).

@@ -26,7 +26,7 @@ _PACKAGE = Path(__file__).resolve().parent
 
 #: The package's files whose kernels are cached to disk, relative to the package.
 KERNEL_FILES = ("aero/influence.py", "aero/lookup.py", "flight/dynamics.py", "flight/integrate.py",
-                "surrogate/kriging_kernel.py")
+                "surrogate/kriging_kernel.py", "wind/dryden.py", "wind/field.py", "wind/gust.py", "wind/streams.py")
 
 _GROUPS: dict[str, tuple[str, ...]] = {}  # resolved file -> the resolved files of its group
 

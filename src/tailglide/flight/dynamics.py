@@ -7,8 +7,13 @@ pitch rate [rad/s], pitch angle of the chord to the horizontal [rad], range and 
     dw/dt =  u q + g cos(theta) + Z/m          dh/dt = u sin(theta) - w cos(theta)
     dq/dt = M / I_y                            dtheta/dt = q
 
-with alpha = atan2(w, u), V = sqrt(u^2 + w^2) and lift and drag rotated from wind to body axes:
-X = L sin(alpha) - D cos(alpha), Z = -L cos(alpha) - D sin(alpha). The pitching moment about the
+(u, w) is the inertial velocity. The air moves with the wind (w_x along the range, w_h up), in body
+axes u_W = w_x cos(theta) + w_h sin(theta), w_W = w_x sin(theta) - w_h cos(theta); the air-relative
+velocity u_a = u - u_W, w_a = w - w_W gives alpha = atan2(w_a, u_a), the airspeed
+V = sqrt(u_a^2 + w_a^2), the dynamic pressure and the Reynolds number, and lift and drag rotated from
+wind to body axes: X = L sin(alpha) - D cos(alpha), Z = -L cos(alpha) - D sin(alpha). The
+kinematics (dx/dt, dh/dt) use the inertial velocity. With w_x = w_h = 0 this is exactly the
+still-air model (u_a = u - 0.0 is u to the bit). The pitching moment about the
 centre of gravity is M = qbar S c (Cm + Cm_q q c / 2V) + (dz X - dx Z), where (dx, dz) is the
 table's moment reference point relative to the centre of gravity in body axes.
 
@@ -124,15 +129,17 @@ def air_and_coefficients(u, w, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def derivatives_sc(u, w, q, st, ct, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
-    """:func:`derivatives` with the pitch angle given as its sine ``st`` and cosine ``ct``
+def derivatives_sc(u, w, q, st, ct, h, P, coef, air, k_cl, k_cd, k_cm, n_rho, wx, wh):
+    """:func:`derivatives_wind` with the pitch angle given as its sine ``st`` and cosine ``ct``
     (the integrator updates them by rotation instead of calling sin and cos at every stage)."""
-    v, alpha, rho, re, c_l, c_d, c_m = air_and_coefficients(u, w, h, P, coef, air, k_cl, k_cd, k_cm, n_rho)
+    ua = u - (wx * ct + wh * st)
+    wa = w - (wx * st - wh * ct)
+    v, alpha, rho, re, c_l, c_d, c_m = air_and_coefficients(ua, wa, h, P, coef, air, k_cl, k_cd, k_cm, n_rho)
     g, inv_m = P[P_G], P[P_INV_MASS]
     if v > 1e-9:
         inv_v = 1.0 / v
         qbar_s = 0.5 * rho * v * v * P[P_AREA]
-        sa, ca = w * inv_v, u * inv_v
+        sa, ca = wa * inv_v, ua * inv_v
         lift, drag = qbar_s * c_l, qbar_s * c_d
         fx = lift * sa - drag * ca
         fz = -lift * ca - drag * sa
@@ -150,12 +157,28 @@ def derivatives_sc(u, w, q, st, ct, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def derivatives(u, w, q, theta, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
-    """Time derivatives ``(du, dw, dq, dtheta, dx, dh)`` of the state (range does not enter).
+    """Time derivatives ``(du, dw, dq, dtheta, dx, dh)`` of the state in still air (range does
+    not enter).
 
     ``k_cl, k_cd, k_cm`` multiply the coefficients (1.0 nominal); ``n_rho`` is the density deviate
     (0.0 nominal), see :func:`air_and_coefficients`.
     """
-    return derivatives_sc(u, w, q, math.sin(theta), math.cos(theta), h, P, coef, air, k_cl, k_cd, k_cm, n_rho)
+    return derivatives_sc(u, w, q, math.sin(theta), math.cos(theta), h, P, coef, air, k_cl, k_cd, k_cm, n_rho,
+                          0.0, 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def derivatives_wind(u, w, q, theta, h, P, coef, air, k_cl, k_cd, k_cm, n_rho, wx, wh):
+    """:func:`derivatives` in a wind of ``wx`` [m/s] along the range and ``wh`` [m/s] up."""
+    return derivatives_sc(u, w, q, math.sin(theta), math.cos(theta), h, P, coef, air, k_cl, k_cd, k_cm, n_rho,
+                          wx, wh)
+
+
+def air_relative(u, w, theta, wx, wh):
+    """Air-relative body velocities (u_a, w_a) [m/s] from the inertial ones and the wind
+    (``wx`` along the range, ``wh`` up) [m/s]; arrays broadcast."""
+    st, ct = np.sin(theta), np.cos(theta)
+    return u - (wx * ct + wh * st), w - (wx * st - wh * ct)
 
 
 def initial_state(speed_m_s: float, posture_rad: float, flight_path_rad: float, pitch_rate_rad_s: float,

@@ -18,6 +18,16 @@ energy 0.5 V^2 + 0.5 (I_y/m) q^2 above :data:`DIVERGENCE_ENERGY_RATIO` times the
 release 0.5 V0^2 + 0.5 (I_y/m) q0^2 + g h0 (ten times the speed an unpowered glider can reach),
 ends it at the last good step; its outputs after that are NaN. Nothing else changes: a flight that
 does not diverge is integrated exactly as without the check.
+
+Wind (:mod:`tailglide.wind`): at every RK4 stage the right-hand side gets the wind of that stage's
+time, range and height (steady profile and gust evaluated there). Dryden turbulence is advanced once
+per step by its exact discretisation at the airspeed of the step's start (held over the step), from
+the flight's own counter-based streams (keys derived from the flight's key, counter = step number);
+between the step ends its filter states are held linearly (stages at half a step take the mean of
+the two ends), so the wind is continuous in time and the derivative at a step's end is the next
+step's first stage. With wind the initial state's (u, w) is the velocity relative to the air at
+release: the kernel adds the wind there, so the tail leaves at the given airspeed and angle of
+attack. In calm air none of this runs and the flights are those of the still-air model.
 """
 
 from __future__ import annotations
@@ -32,6 +42,9 @@ from numba import njit, prange
 from tailglide import numba_cache  # noqa: F401  (registers the cache key over every kernel file)
 from tailglide.flight.budget import check_batch
 from tailglide.flight.dynamics import P_G, P_INV_IY, P_INV_MASS, FlightModel, derivatives_sc
+from tailglide.wind import dryden
+from tailglide.wind.field import W_GUST, W_PROFILE, W_TURB, WindField, wind_vector
+from tailglide.wind.streams import normal_pair, stream_key
 
 STATUS_FLYING, STATUS_GROUND, STATUS_DIVERGED = 0, 1, 2
 #: A flight whose kinetic energy exceeds this multiple of its release energy has diverged.
@@ -65,30 +78,6 @@ def _rotate(st, ct, d):
     return st * cd + ct * sd, ct * cd - st * sd
 
 
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_M1 = np.uint64(0xBF58476D1CE4E5B9)
-_M2 = np.uint64(0x94D049BB133111EB)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _splitmix64(key, counter):
-    """Word ``counter`` of the SplitMix64 sequence started at ``key`` (both uint64)."""
-    z = key + (counter + np.uint64(1)) * _GOLDEN
-    z = (z ^ (z >> np.uint64(30))) * _M1
-    z = (z ^ (z >> np.uint64(27))) * _M2
-    return z ^ (z >> np.uint64(31))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def normal_pair(key, step):
-    """Two independent standard normal deviates for step ``step`` of the stream ``key``."""
-    c = np.uint64(2) * np.uint64(step)
-    u1 = (float(_splitmix64(key, c) >> np.uint64(11)) + 0.5) * 1.1102230246251565e-16
-    u2 = (float(_splitmix64(key, c + np.uint64(1)) >> np.uint64(11)) + 0.5) * 1.1102230246251565e-16
-    r = math.sqrt(-2.0 * math.log(u1))
-    return r * math.cos(2.0 * math.pi * u2), r * math.sin(2.0 * math.pi * u2)
-
-
 @njit(cache=True, inline="always", error_model="numpy")
 def _diverged(y, f, e_max, iy_per_m):
     """Whether state ``y`` with derivatives ``f`` is no longer a flight: a non-finite value, or a
@@ -100,25 +89,41 @@ def _diverged(y, f, e_max, iy_per_m):
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
-def _integrate(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status, alpha_max):
+def _integrate(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof, wind_fac, states, final, t_stop,
+               status, alpha_max, wind_out):
     """The reference kernel: one sample at a time, samples spread over the threads."""
     for i in prange(y0.shape[0]):
-        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
-                    alpha_max)
+        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof, wind_fac, states, final,
+                    t_stop, status, alpha_max, wind_out)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _integrate_serial(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
-                      alpha_max):
+def _integrate_serial(y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof, wind_fac, states, final,
+                      t_stop, status, alpha_max, wind_out):
     """:func:`_integrate` on the calling thread."""
     for i in range(y0.shape[0]):
-        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
-                    alpha_max)
+        _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof, wind_fac, states, final,
+                    t_stop, status, alpha_max, wind_out)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _wind(W, prof, t, x, h, kc, ks, za, zb, c):
+    """Wind (w_x, w_y, w_h) at fraction ``c`` of a step whose turbulence states go from ``za`` to ``zb``
+    (linear hold between the step ends)."""
+    g = 1.0 - c
+    return wind_vector(W, prof, t, x, h, kc, ks, g * za[0] + c * zb[0], g * za[1] + c * zb[1], g * za[2] + c * zb[2],
+                       0.0, 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _air_velocity(y, st, ct, wx, wh):
+    """Air-relative (u_a, w_a) of state ``y`` in the wind (wx, wh)."""
+    return y[0] - (wx * ct + wh * st), y[1] - (wx * st - wh * ct)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, states, final, t_stop, status,
-                alpha_max):
+def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof, wind_fac, states, final,
+                t_stop, status, alpha_max, wind_out):
     """Sample ``i`` of the reference kernel into the output arrays."""
     iy_per_m = P[P_INV_MASS] / P[P_INV_IY]
     n_out = t_out.size
@@ -127,6 +132,10 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
     k_cl, k_cd, k_cm, n_rho = factors[i, 0], factors[i, 1], factors[i, 2], factors[i, 3]
     noisy = noise[0] > 0.0 or noise[1] > 0.0
     key = keys[i]
+    windy = W[W_PROFILE] != 0.0 or W[W_TURB] != 0.0 or W[W_GUST] != 0.0
+    turbulent = W[W_TURB] != 0.0
+    record = wind_out.shape[1] > 0
+    kc, ks = wind_fac[i, 0], wind_fac[i, 1]
     y = np.empty(6)
     f = np.empty(6)
     y1 = np.empty(6)
@@ -135,18 +144,33 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
     k2 = np.empty(6)
     k3 = np.empty(6)
     k4 = np.empty(6)
+    z0 = np.zeros(dryden.N_STATES)
+    z1 = np.zeros(dryden.N_STATES)
+    tkeys = np.empty(2, dtype=np.uint64)
+    if turbulent:
+        dryden.start(z0, key, False)
+        for j in range(2):
+            tkeys[j] = stream_key(key, j)
     for j in range(6):
         y[j] = y0[i, j]
     st0, ct0 = math.sin(y[3]), math.cos(y[3])
+    wx0 = wy0 = wh0 = 0.0
+    if windy:  # the release state is air-relative: the tail leaves with the air's velocity added
+        wx0, wy0, wh0 = _wind(W, prof, 0.0, y[4], y[5], kc, ks, z0, z0, 0.0)
+        y[0] += wx0 * ct0 + wh0 * st0
+        y[1] += wx0 * st0 - wh0 * ct0
     f[0], f[1], f[2], f[3], f[4], f[5] = derivatives_sc(y[0], y[1], y[2], st0, ct0, y[5], P, coef, air, k_cl, k_cd,
-                                                        k_cm, n_rho)
-    amax = abs(math.atan2(y[1], y[0]))
+                                                        k_cm, n_rho, wx0, wh0)
+    ua, wa = _air_velocity(y, st0, ct0, wx0, wh0)
+    amax = abs(math.atan2(wa, ua))
     e_kin0 = 0.5 * (y[0] * y[0] + y[1] * y[1] + iy_per_m * y[2] * y[2])
     e_max = DIVERGENCE_ENERGY_RATIO * (e_kin0 + P[P_G] * max(y[5], 0.0))
     k = 0
     while k < n_out and t_out[k] <= 0.0:
         for j in range(6):
             states[i, k, j] = y[j]
+        if record:
+            wind_out[i, k, 0], wind_out[i, k, 1], wind_out[i, k, 2] = wx0, wy0, wh0
         k += 1
     t = 0.0
     status[i] = STATUS_FLYING
@@ -154,22 +178,35 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
     if _diverged(y, f, e_max, iy_per_m):
         status[i] = STATUS_DIVERGED
         t_stop[i] = 0.0
+    wx = wh = 0.0
     for n in range(n_steps if status[i] == STATUS_FLYING else 0):
+        if turbulent:  # exact filter step at the airspeed of the step's start, held over the step
+            ua, wa = _air_velocity(y, st0, ct0, wx0, wh0)
+            for j in range(dryden.N_STATES):
+                z1[j] = z0[j]
+            dryden.advance(z1, tkeys, n, math.sqrt(ua * ua + wa * wa), y[5], dt)
         for j in range(6):
             yt[j] = y[j] + half * f[j]
         st, ct = _rotate(st0, ct0, half * f[3])
+        if windy:
+            wx, _, wh = _wind(W, prof, t + half, yt[4], yt[5], kc, ks, z0, z1, 0.5)
         k2[0], k2[1], k2[2], k2[3], k2[4], k2[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho)
+                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
         for j in range(6):
             yt[j] = y[j] + half * k2[j]
         st, ct = _rotate(st0, ct0, half * k2[3])
+        if windy:
+            wx, _, wh = _wind(W, prof, t + half, yt[4], yt[5], kc, ks, z0, z1, 0.5)
         k3[0], k3[1], k3[2], k3[3], k3[4], k3[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho)
+                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
         for j in range(6):
             yt[j] = y[j] + dt * k3[j]
         st, ct = _rotate(st0, ct0, dt * k3[3])
+        t1 = (n + 1) * dt
+        if windy:
+            wx, _, wh = _wind(W, prof, t1, yt[4], yt[5], kc, ks, z0, z1, 1.0)
         k4[0], k4[1], k4[2], k4[3], k4[4], k4[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho)
+                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
         for j in range(6):
             y1[j] = y[j] + dt / 6.0 * (f[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         if noisy:
@@ -177,13 +214,15 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
             y1[0] += noise[0] * sq_dt * n_u
             y1[1] += noise[1] * sq_dt * n_w
         st1, ct1 = math.sin(y1[3]), math.cos(y1[3])
+        wx1 = wh1 = 0.0
+        if windy:
+            wx1, _, wh1 = _wind(W, prof, t1, y1[4], y1[5], kc, ks, z0, z1, 1.0)
         f1[0], f1[1], f1[2], f1[3], f1[4], f1[5] = derivatives_sc(y1[0], y1[1], y1[2], st1, ct1, y1[5], P, coef,
-                                                                  air, k_cl, k_cd, k_cm, n_rho)
+                                                                  air, k_cl, k_cd, k_cm, n_rho, wx1, wh1)
         if _diverged(y1, f1, e_max, iy_per_m):
             status[i] = STATUS_DIVERGED
             t_stop[i] = t
             break
-        t1 = (n + 1) * dt
         s_end = 1.0
         landed = y1[5] < 0.0 and y[5] >= 0.0
         if landed:
@@ -200,8 +239,12 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
             s = (t_out[k] - t) / dt
             for j in range(6):
                 states[i, k, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s)
+            if record:
+                wind_out[i, k, 0], wind_out[i, k, 1], wind_out[i, k, 2] = _wind(
+                    W, prof, t_out[k], states[i, k, 4], states[i, k, 5], kc, ks, z0, z1, s)
             k += 1
-        a = abs(math.atan2(y1[1], y1[0]))
+        ua, wa = _air_velocity(y1, st1, ct1, wx1, wh1)
+        a = abs(math.atan2(wa, ua))
         if a > amax:
             amax = a
         if landed:
@@ -214,7 +257,10 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
         for j in range(6):
             y[j] = y1[j]
             f[j] = f1[j]
+        for j in range(dryden.N_STATES):
+            z0[j] = z1[j]
         st0, ct0 = st1, ct1
+        wx0, wh0 = wx1, wh1
         t = t1
     if status[i] != STATUS_GROUND:  # flying at t_end, or the last good state of a diverged flight
         for j in range(6):
@@ -222,6 +268,9 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, s
     while k < n_out:
         for j in range(6):
             states[i, k, j] = np.nan
+        if record:
+            for j in range(3):
+                wind_out[i, k, j] = np.nan
         k += 1
     alpha_max[i] = amax
 
@@ -235,7 +284,9 @@ class BatchResult:
     (h = 0), the end time, or the last good step of a diverged flight. ``status`` is 0 (still
     flying at the end time), 1 (reached the ground) or 2 (diverged: not a result, see the module
     docstring),
-    ``alpha_max_rad`` the largest |alpha| seen at step ends.
+    ``alpha_max_rad`` the largest |alpha| seen at step ends (air-relative). ``wind_m_s[i, k]`` is
+    the wind (w_x along the track, w_y to its right, w_h up) [m/s] at ``time_s[k]`` when it was
+    recorded, else None.
     """
 
     time_s: np.ndarray
@@ -244,6 +295,7 @@ class BatchResult:
     stop_time_s: np.ndarray
     status: np.ndarray
     alpha_max_rad: np.ndarray
+    wind_m_s: np.ndarray | None = None
 
     @property
     def diverged(self) -> np.ndarray:
@@ -261,6 +313,9 @@ def integrate_batch(
     factors: np.ndarray | None = None,
     noise_sigma_m_s_sqrt_s: tuple[float, float] = (0.0, 0.0),
     noise_keys: np.ndarray | None = None,
+    wind: WindField | None = None,
+    wind_factors: np.ndarray | None = None,
+    record_wind: bool = False,
 ) -> BatchResult:
     """Fly ``initial_states`` (shape ``(N, 6)``) to ``t_end_s`` or the ground.
 
@@ -272,7 +327,14 @@ def integrate_batch(
     noise_sigma_m_s_sqrt_s : (sigma_u, sigma_w)
         Random-walk intensity of the process noise on u and w [m/s/sqrt(s)].
     noise_keys : (N,) uint64 array, optional
-        Per-sample keys of the process-noise streams (required when noise is on).
+        Per-sample keys of the process-noise streams (required when noise is on); the turbulence
+        streams derive from them.
+    wind : WindField, optional
+        The wind (default calm). With wind, ``initial_states``' (u, w) are relative to the air.
+    wind_factors : (N, 2) array, optional
+        Per-sample steady-wind deviation (k_W cos(delta_psi), k_W sin(delta_psi)) (default (1, 0)).
+    record_wind : bool
+        Keep the wind at the output times in ``wind_m_s`` (when there is wind).
 
     Raises
     ------
@@ -310,6 +372,11 @@ def integrate_batch(
     keys = np.ascontiguousarray(noise_keys, dtype=np.uint64)
     if keys.shape != (n,):
         raise ValueError(f"noise_keys: shape {keys.shape}; allowed: ({n},)")
+    wind = wind if wind is not None else WindField.calm()
+    wf = np.tile([1.0, 0.0], (n, 1)) if wind_factors is None else np.ascontiguousarray(wind_factors, dtype=float)
+    if wf.shape != (n, 2):
+        raise ValueError(f"wind_factors: shape {wf.shape}; allowed: ({n}, 2)")
+    wind_out = np.empty((n, t_out.size if record_wind and wind.windy else 0, 3))
     states = np.empty((n, t_out.size, 6))
     final = np.empty((n, 6))
     t_stop = np.empty(n)
@@ -318,8 +385,9 @@ def integrate_batch(
     # a batch smaller than the thread pool runs on the calling thread: waking the pool for one
     # flight cost 8-16 ms on a loaded machine against 0.34 ms for the flight itself
     kernel = _integrate_serial if n < numba.get_num_threads() else _integrate
-    kernel(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max)
-    return BatchResult(t_out, states, final, t_stop, status, alpha_max)
+    kernel(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf, states, final, t_stop,
+           status, alpha_max, wind_out)
+    return BatchResult(t_out, states, final, t_stop, status, alpha_max, wind_out if wind_out.shape[1] else None)
 
 
 def default_time_step_s(short_period_rad_s: float, *, steps_per_period: int = 40, max_step_s: float = 0.01) -> float:
