@@ -65,6 +65,8 @@ def _summary(sc, a) -> str:
         f"not above release   {yes[a['below_release']]}",
         f"largest |alpha|     {a['alpha_max_deg']:.2f} deg",
     ]
+    if a.get("wind_summary"):
+        lines += [f"wind flown          {a['wind_summary']}", f"crosswind           {a['crosswind_summary']}"]
     lo, hi = a["table_alpha_range_deg"]
     if a["alpha_max_deg"] > min(abs(lo), hi):  # |alpha| only: either end may have been passed
         lines.append(f"warning: |alpha| reached {a['alpha_max_deg']:.2f} deg, beyond an end of the table range "

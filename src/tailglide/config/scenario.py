@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from tailglide.config.limits import check_extent, check_scenario
 from tailglide.config.optimization import Optimization
+from tailglide.config.wind import Gust, Turbulence, Wind, WindDeviation
 from tailglide.errors import ScenarioError
 from tailglide.geometry import DuctedTail, Naca4
 
@@ -132,6 +133,9 @@ class Deployment(BaseModel):
     """Angle of the velocity to the horizontal at release (0 = horizontal, so alpha0 = posture) [deg], -90 to 90."""
     pitch_rate_deg_s: Annotated[float, Field(ge=-3600, le=3600)] = 0.0
     """Pitch rate at release [deg/s], -3600 to 3600."""
+    heading_deg: Annotated[float, Field(ge=0, le=360)] = 0.0
+    """Release track, clockwise from north [deg], 0 to 360: the direction of the range x (a wind
+    component along it is a tailwind)."""
 
 
 class Mission(BaseModel):
@@ -193,6 +197,9 @@ class Environment(BaseModel):
     atmosphere: Literal["isa", "frozen"] = "isa"
     """"isa": ICAO standard atmosphere at the current height; "frozen": the release-height values
     throughout (used for closed-form checks)."""
+    wind: Wind = Wind()
+    turbulence: Turbulence = Turbulence()
+    gust: Gust = Gust()
 
 
 Distribution = Literal["normal", "uniform"]
@@ -248,6 +255,7 @@ class Deviations(BaseModel):
     cd: CoefficientDeviation = CoefficientDeviation()
     cm: CoefficientDeviation = CoefficientDeviation()
     density: DensityDeviation = DensityDeviation()
+    wind: WindDeviation = WindDeviation()
 
 
 class Scenario(BaseModel):
@@ -288,6 +296,10 @@ class Scenario(BaseModel):
     def table_path(self) -> Path | None:
         """Absolute path of the aerodynamic table, if any."""
         return self._path(self.aero.table)
+
+    def wind_table_path(self) -> Path | None:
+        """Absolute path of the wind table, if any."""
+        return self._path(self.environment.wind.table)
 
     def surrogate_path(self) -> Path | None:
         """Absolute path of the surrogate file, if any."""

@@ -7,8 +7,9 @@ chunking or on any worker, without generating the flights before it. Uniform wor
 into normal deviates by the inverse normal CDF, so one word is one draw.
 
 The sampled deviations turn into plain inputs of the deterministic integrator (multipliers on CL,
-CD and Cm, a density deviate, a 64-bit key for the process-noise stream), as a stochastic wrapper
-should.
+CD and Cm, a density deviate, a 64-bit key for the process-noise stream, from which the flight's
+turbulence streams also derive, and the steady wind's scale and turn as (k_W cos(delta_psi),
+k_W sin(delta_psi))), as a stochastic wrapper should.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from scipy.special import ndtri
 from tailglide.config.scenario import Deviations
 
 #: Stream numbers of the per-flight draws; never renumber (results would change).
-STREAMS = {"cl": 1, "cd": 2, "cm": 3, "density": 4, "noise_key": 5}
+STREAMS = {"cl": 1, "cd": 2, "cm": 3, "density": 4, "noise_key": 5, "wind_speed": 6, "wind_direction": 7}
 _SQRT3 = np.sqrt(3.0)
 
 
@@ -54,6 +55,8 @@ class DeviationSample:
     ``factors`` (n, 4) are what the integrator takes: multipliers on CL, CD, Cm and the density
     deviate N_rho scaled (rho = rho_N + N_rho sigma_rho(h) rho_N). ``noise_keys`` (n,) uint64 key
     each flight's process-noise stream; ``noise_sigma`` is (sigma_u, sigma_w) [m/s/sqrt(s)].
+    ``wind_scale`` (n,) and ``wind_turn_rad`` (n,) are the steady wind's speed multiplier k_W and
+    direction change delta_psi (clockwise) [rad].
     """
 
     start: int
@@ -61,6 +64,14 @@ class DeviationSample:
     factors: np.ndarray
     noise_keys: np.ndarray
     noise_sigma: tuple[float, float]
+    wind_scale: np.ndarray
+    wind_turn_rad: np.ndarray
+
+    @property
+    def wind_factors(self) -> np.ndarray:
+        """(n, 2) (k_W cos(delta_psi), k_W sin(delta_psi)), what the integrator takes."""
+        return np.column_stack([self.wind_scale * np.cos(self.wind_turn_rad),
+                                self.wind_scale * np.sin(self.wind_turn_rad)])
 
     @property
     def index(self) -> np.ndarray:
@@ -82,4 +93,12 @@ def sample_deviations(dev: Deviations, start: int, stop: int) -> DeviationSample
     noise = dev.process_noise
     sigma = (noise.sigma_u_m_s_sqrt_s, noise.sigma_w_m_s_sqrt_s) if noise.enabled else (0.0, 0.0)
     keys = raw_words(dev.seed, "noise_key", start, stop)
-    return DeviationSample(start, stop, factors, keys, sigma)
+    scale, turn = np.ones(n), np.zeros(n)
+    wind = dev.wind
+    if wind.enabled and wind.speed_sigma > 0:
+        draws = standard_draws(dev.seed, "wind_speed", start, stop, wind.distribution)
+        scale = np.maximum(0.0, 1.0 + wind.speed_sigma * draws)
+    if wind.enabled and wind.direction_sigma_deg > 0:
+        turn = np.radians(wind.direction_sigma_deg) * standard_draws(dev.seed, "wind_direction", start, stop,
+                                                                     wind.distribution)
+    return DeviationSample(start, stop, factors, keys, sigma, scale, turn)

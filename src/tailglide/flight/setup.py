@@ -4,14 +4,14 @@ atmosphere, initial state and time step."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from tailglide.aero.table import AeroTable
 from tailglide.atmosphere import AtmosphereTable, standard_atmosphere
 from tailglide.config.scenario import Scenario
-from tailglide.errors import ScenarioError
+from tailglide.errors import ScenarioError, TableError
 from tailglide.flight.budget import MAX_STEPS_PER_FLIGHT, check_budget, step_count
 from tailglide.flight.dynamics import FlightModel, initial_state
 from tailglide.flight.integrate import default_time_step_s
@@ -23,6 +23,8 @@ from tailglide.flight.stability import (
     fastest_rates_1_s,
 )
 from tailglide.geometry import DuctedTail
+from tailglide.wind import Gust, SteadyWind, WindField, load_wind_table
+from tailglide.wind.dryden import severity_w20_m_s
 
 #: The largest default step [s] (:func:`~tailglide.flight.integrate.default_time_step_s`).
 MAX_DEFAULT_STEP_S = 0.01
@@ -42,6 +44,34 @@ class FlightSetup:
     model: FlightModel
     initial_state: np.ndarray
     dt_s: float
+    wind: WindField = field(default_factory=WindField.calm)
+
+
+def wind_field(scenario: Scenario) -> WindField:
+    """The scenario's wind ([environment.wind], .turbulence, .gust) on its release track."""
+    env, dep = scenario.environment, scenario.deployment
+    steady = steady_wind(scenario)
+    turb = env.turbulence
+    w20 = 0.0 if not turb.enabled else (turb.w20_m_s if turb.w20_m_s is not None else severity_w20_m_s(turb.severity))
+    g = env.gust
+    gust = None
+    if g.enabled:
+        by_distance = g.start_distance_m is not None
+        gust = Gust(g.amplitude_m_s, g.length_m, g.start_distance_m if by_distance else g.start_time_s,
+                    by_distance=by_distance, axis=g.axis, ramp=g.shape == "ramp", speed_m_s=dep.speed_m_s)
+    return WindField.build(steady, heading_rad=math.radians(dep.heading_deg), w20_m_s=w20, gust=gust)
+
+
+def steady_wind(scenario: Scenario) -> SteadyWind:
+    """The scenario's steady wind profile alone."""
+    w = scenario.environment.wind
+    if w.profile == "table":
+        try:
+            return load_wind_table(scenario.wind_table_path())
+        except TableError as exc:
+            raise ScenarioError(f"environment.wind.table = {w.table!r}: {exc}") from None
+    return SteadyWind(profile=w.profile, speed_m_s=w.speed_m_s, direction_rad=math.radians(w.direction_deg),
+                      reference_height_m=w.reference_height_m, exponent=w.exponent, floor_height_m=w.floor_height_m)
 
 
 def default_inertia_kg_m2(tail: DuctedTail, mass_kg: float, cg_m: tuple[float, float]) -> float:
@@ -235,4 +265,4 @@ def prepare(scenario: Scenario, *, use_cache: bool = True) -> FlightSetup:
     dt = scenario.solver.dt_s
     dt = dt if dt is not None else release_time_step_s(scenario, table, cg, iy, model)
     check_step(scenario, model, dt)
-    return FlightSetup(scenario, table, cg, float(iy), x_np, model, y0, float(dt))
+    return FlightSetup(scenario, table, cg, float(iy), x_np, model, y0, float(dt), wind_field(scenario))

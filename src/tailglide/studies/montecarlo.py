@@ -17,7 +17,7 @@ import contextlib
 import hashlib
 import json
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numba
@@ -28,7 +28,7 @@ from tailglide.config.scenario import Deviations, Mission, Scenario
 from tailglide.errors import CampaignError, ScenarioError
 from tailglide.flight.budget import check_batch, check_budget
 from tailglide.flight.deviations import sample_deviations
-from tailglide.flight.dynamics import FlightModel
+from tailglide.flight.dynamics import FlightModel, air_relative
 from tailglide.flight.integrate import STATUS_GROUND, integrate_batch
 from tailglide.flight.setup import prepare
 from tailglide.mission import evaluate, inside_hemisphere, time_inside_s, uav_distance_m
@@ -36,6 +36,7 @@ from tailglide.progress import CancelCheck, Cancelled, Progress, check_callbacks
 from tailglide.studies.montecarlo_store import IDENTITY_ATTRS, CampaignStore  # noqa: F401 (IDENTITY_ATTRS: public)
 from tailglide.studies.simulate import divergence_message
 from tailglide.studies.statistics import as_attributes, summarize
+from tailglide.wind import WindField
 
 DEFAULT_CHUNK_SIZE, DEFAULT_WORKERS, DEFAULT_OUTPUT_INTERVAL_S = 2000, 1, 0.2  # 1 worker x all cores: measured fastest
 #: Bounds of the chunk size chosen when none is given (:func:`auto_chunk_size`), and its memory cap.
@@ -44,7 +45,8 @@ AUTO_CHUNK_RANGE, AUTO_CHUNK_BYTES = (DEFAULT_CHUNK_SIZE, 10_000), 2**28
 TRAJECTORIES = {"x": ("m", "range (horizontal distance from release)"), "h": ("m", "height above ground"),
                 "vx": ("m s-1", "earth-frame horizontal velocity"),
                 "vz": ("m s-1", "earth-frame vertical velocity (up)"),
-                "airspeed": ("m s-1", "airspeed"), "theta": ("rad", "pitch angle of the chord to the horizontal")}
+                "airspeed": ("m s-1", "airspeed (relative to the air)"),
+                "theta": ("rad", "pitch angle of the chord to the horizontal")}
 PER_SAMPLE = {  # float64, except the 0/1 flags (int8) and noise_key (uint64)
     "range_at_crossing_m": ("m", "range at T_b (at the ground crossing if landed first)"),
     "height_at_crossing_m": ("m", "height at T_b (0 if landed first)"),
@@ -62,7 +64,9 @@ PER_SAMPLE = {  # float64, except the 0/1 flags (int8) and noise_key (uint64)
     "k_cl": ("1", "multiplier on CL"),
     "k_cd": ("1", "multiplier on CD"), "k_cm": ("1", "multiplier on Cm"),
     "n_rho": ("1", "density deviate N_rho: rho = rho_N (1 + N_rho sigma_rho(h))"),
-    "noise_key": ("1", "64-bit key of the process-noise stream"),
+    "noise_key": ("1", "64-bit key of the process-noise stream (and of the turbulence streams)"),
+    "k_wind": ("1", "multiplier on the steady wind speed"),
+    "wind_turn_deg": ("deg", "turn of the steady wind direction (clockwise)"),
 }
 
 
@@ -81,6 +85,7 @@ class Flight:
     output_interval_s: float
     deviations: Deviations
     mission: Mission
+    wind: WindField = field(default_factory=WindField.calm)
 
 
 def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None = None) -> dict[str, np.ndarray]:
@@ -92,14 +97,17 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
     :func:`tailglide.flight.budget.check_budget`)."""
     if numba_threads:
         numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
-    check_batch(stop - start, flight.t_end_s, flight.dt_s, flight.output_interval_s, n_variables=12,
+    check_batch(stop - start, flight.t_end_s, flight.dt_s, flight.output_interval_s,
+                n_variables=15 if flight.wind.windy else 12,
                 names={"n_flights": "chunk size", "output_interval_s": "output interval"})
     dev = sample_deviations(flight.deviations, start, stop)
     y0 = np.repeat(flight.initial_state[None], stop - start, axis=0)
     r = integrate_batch(flight.model, y0, t_end_s=flight.t_end_s, dt_s=flight.dt_s,
                         output_interval_s=flight.output_interval_s,
-                        factors=dev.factors, noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys)
+                        factors=dev.factors, noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys,
+                        wind=flight.wind, wind_factors=dev.wind_factors, record_wind=True)
     u, w, theta, x, h = (r.states[..., j] for j in (0, 1, 3, 4, 5))
+    ua, wa = (u, w) if r.wind_m_s is None else air_relative(u, w, theta, r.wind_m_s[..., 0], r.wind_m_s[..., 2])
     m, tb = flight.mission, min(flight.mission.crossing_time_s, flight.t_end_s)
     v = evaluate(r.time_s, x, h, stop_time_s=r.stop_time_s, final_range_m=r.final_states[:, 4], crossing_time_s=tb,
                  chord_length_m=m.chord_length_m, release_height_m=flight.initial_state[5], diverged=r.diverged)
@@ -109,7 +117,7 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
                           uav_speed_m_s=m.uav_speed_m_s)
     st, ct = np.sin(theta), np.cos(theta)
     out = {k: a.astype(np.float32) for k, a in
-           {"x": x, "h": h, "vx": u * ct + w * st, "vz": u * st - w * ct, "airspeed": np.hypot(u, w),
+           {"x": x, "h": h, "vx": u * ct + w * st, "vz": u * st - w * ct, "airspeed": np.hypot(ua, wa),
             "theta": theta}.items()}
     out.update(range_at_crossing_m=v.range_m, height_at_crossing_m=v.height_m, stop_time_s=r.stop_time_s,
                time_inside_zone_s=np.where(r.diverged, np.nan, time_inside_s(r.time_s, inside, tb)),
@@ -120,7 +128,8 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
                diverged=r.diverged.astype(np.int8),
                above_ground=v.above_ground.astype(np.int8), inside_chord=v.inside_chord.astype(np.int8),
                below_release=v.below_release.astype(np.int8),
-               mission_success=v.success.astype(np.int8), noise_key=dev.noise_keys)
+               mission_success=v.success.astype(np.int8), noise_key=dev.noise_keys, k_wind=dev.wind_scale,
+               wind_turn_deg=np.degrees(dev.wind_turn_rad))
     out.update({k: dev.factors[:, j].copy() for j, k in enumerate(("k_cl", "k_cd", "k_cm", "n_rho"))}, time_s=r.time_s)
     return out
 
@@ -192,10 +201,11 @@ def plan_campaign(scenario: Scenario, n_samples: int, output_interval_s: float, 
                  n_variables=len(TRAJECTORIES), bytes_per_value=4, flights_key="-n (n_samples)",
                  output_key="--output-interval (output_interval_s)")
     flight = Flight(setup.model, setup.initial_state, setup.dt_s, scenario.t_end_s, float(output_interval_s),
-                    scenario.deviations, m)
+                    scenario.deviations, m, setup.wind)
     identity = campaign_identity(scenario, n_samples, output_interval_s, setup.dt_s)
     fp = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:32]
-    off = Deviations.model_validate({k: {"enabled": False} for k in ("process_noise", "cl", "cd", "cm", "density")})
+    off = Deviations.model_validate({k: {"enabled": False}
+                                     for k in ("process_noise", "cl", "cd", "cm", "density", "wind")})
     nominal = fly_chunk(replace(flight, deviations=off), 0, 1)
     if nominal["diverged"][0]:  # every sample would be a perturbation of a flight that is not one
         raise ScenarioError(divergence_message(setup, float(nominal["stop_time_s"][0])))

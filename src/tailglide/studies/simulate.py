@@ -10,7 +10,8 @@ import numpy as np
 from tailglide.config.scenario import Scenario
 from tailglide.errors import ScenarioError
 from tailglide.flight.budget import check_budget
-from tailglide.flight.dynamics import air_and_coefficients
+from tailglide.flight.deviations import raw_words
+from tailglide.flight.dynamics import air_and_coefficients, air_relative
 from tailglide.flight.integrate import (
     DIVERGENCE_ENERGY_RATIO,
     STATUS_DIVERGED,
@@ -21,6 +22,7 @@ from tailglide.flight.integrate import (
 from tailglide.flight.setup import FlightSetup, prepare
 from tailglide.flight.stability import describe_modes, fastest_rates_1_s
 from tailglide.mission import evaluate
+from tailglide.studies.wind_report import WIND_VARIABLES, wind_summary, wind_variables
 
 #: Output variables: name -> (units, long name).
 VARIABLES = {
@@ -45,8 +47,10 @@ VARIABLES = {
 def simulate(scenario: Scenario):
     """Fly ``scenario`` once (no deviations) and return the trajectory Dataset.
 
-    The Dataset has dimension ``time`` and the variables of :data:`VARIABLES`, each with a
-    ``units`` attribute; the scenario itself and the mission verdict are attributes.
+    The Dataset has dimension ``time`` and the variables of :data:`VARIABLES` (with wind also
+    those of :data:`~tailglide.studies.wind_report.WIND_VARIABLES`), each with a ``units``
+    attribute; the scenario itself and the mission verdict are attributes. The turbulence of a
+    single flight is that of flight 0 of a campaign with the same seed.
 
     Examples
     --------
@@ -57,13 +61,16 @@ def simulate(scenario: Scenario):
     """
     setup = prepare(scenario)
     check_budget(scenario, setup.dt_s, output_interval_s=scenario.solver.output_interval_s,
-                 n_variables=len(VARIABLES) + 1)
+                 n_variables=len(VARIABLES) + 1 + (len(WIND_VARIABLES) if setup.wind.windy else 0))
     result = integrate_batch(
         setup.model,
         setup.initial_state[None, :],
         t_end_s=scenario.t_end_s,
         dt_s=setup.dt_s,
         output_interval_s=scenario.solver.output_interval_s,
+        noise_keys=raw_words(scenario.deviations.seed, "noise_key", 0, 1),
+        wind=setup.wind,
+        record_wind=True,
     )
     if result.diverged[0]:
         raise ScenarioError(divergence_message(setup, float(result.stop_time_s[0])))
@@ -85,15 +92,18 @@ def divergence_message(setup: FlightSetup, stop_time_s: float) -> str:
             f"{describe_modes(rates)}; {cause}")
 
 
-def derived_quantities(setup: FlightSetup, states: np.ndarray, factors=(1.0, 1.0, 1.0, 0.0)) -> dict[str, np.ndarray]:
+def derived_quantities(setup: FlightSetup, states: np.ndarray, factors=(1.0, 1.0, 1.0, 0.0),
+                       wind_m_s: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """alpha, gamma, airspeed, earth velocities, coefficients and Reynolds number for states of
-    shape ``(n, 6)`` (NaN rows give NaN)."""
+    shape ``(n, 6)`` (NaN rows give NaN); alpha, airspeed and Reynolds number relative to the air
+    when the wind ``wind_m_s`` (n, 3) is given, velocities and gamma over the ground."""
     u, w, q, theta, x, h = states.T
     n = states.shape[0]
+    ua, wa = (u, w) if wind_m_s is None else air_relative(u, w, theta, wind_m_s[:, 0], wind_m_s[:, 2])
     out = {k: np.full(n, np.nan) for k in ("alpha", "airspeed", "CL", "CD", "Cm", "reynolds")}
     ok = ~np.isnan(u)
     for k in np.flatnonzero(ok):
-        v, a, _, re, cl, cd, cm = air_and_coefficients(u[k], w[k], h[k], *setup.model.kernel_args, *factors)
+        v, a, _, re, cl, cd, cm = air_and_coefficients(ua[k], wa[k], h[k], *setup.model.kernel_args, *factors)
         out["alpha"][k], out["airspeed"][k], out["reynolds"][k] = a, v, re
         out["CL"][k], out["CD"][k], out["Cm"][k] = cl, cd, cm
     vx = u * np.cos(theta) + w * np.sin(theta)
@@ -108,7 +118,12 @@ def trajectory_dataset(setup: FlightSetup, result: BatchResult, index: int):
 
     states = result.states[index]
     data = dict(zip(("u", "w", "q", "theta", "x", "h"), states.T))
-    data.update(derived_quantities(setup, states))
+    wind = result.wind_m_s[index] if result.wind_m_s is not None else None
+    data.update(derived_quantities(setup, states, wind_m_s=wind))
+    variables = dict(VARIABLES)
+    if wind is not None:
+        data.update(wind_variables(setup, result.time_s, states, wind))
+        variables.update(WIND_VARIABLES)
     scenario = setup.scenario
     mission = scenario.mission
     verdict = evaluate(
@@ -118,7 +133,7 @@ def trajectory_dataset(setup: FlightSetup, result: BatchResult, index: int):
         release_height_m=scenario.deployment.altitude_m, diverged=result.diverged[index : index + 1],
     )
     ds = xr.Dataset(
-        {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in VARIABLES.items()},
+        {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in variables.items()},
         coords={"time": ("time", result.time_s, {"units": "s", "long_name": "time since release"})},
     )
     finite_speed = data["airspeed"][~np.isnan(data["airspeed"])]
@@ -142,6 +157,8 @@ def trajectory_dataset(setup: FlightSetup, result: BatchResult, index: int):
         table_alpha_range_deg=[math.degrees(setup.table.alpha_rad[0]), math.degrees(setup.table.alpha_rad[-1])],
         Conventions="CF-1.8",
     )
+    if setup.wind.windy:
+        ds.attrs["wind_summary"], ds.attrs["crosswind_summary"] = wind_summary(setup)
     return ds
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from tailglide.config.scenario import Scenario
 from tailglide.errors import ScenarioError
+from tailglide.flight.deviations import raw_words
 from tailglide.flight.dynamics import initial_state
 from tailglide.flight.integrate import integrate_batch
 from tailglide.flight.setup import FlightSetup, neutral_point_x_m, prepare, release_reynolds, release_time_step_s
@@ -100,9 +101,11 @@ def run_study(scenario: Scenario, study: Study):
                                                    (d.posture_deg, d.flight_path_deg, d.pitch_rate_deg_s)),
                                  d.altitude_m) for d in (c.deployment for c in cases)])
     result = integrate_batch(ref.model, y0, t_end_s=scenario.t_end_s, dt_s=dt,
-                             output_interval_s=scenario.solver.output_interval_s)
+                             output_interval_s=scenario.solver.output_interval_s,
+                             noise_keys=np.repeat(raw_words(scenario.deviations.seed, "noise_key", 0, 1), len(cases)),
+                             wind=ref.wind, record_wind=True)
     flights = [trajectory_dataset(FlightSetup(c, ref.table, ref.cg_m, ref.iy_kg_m2, ref.neutral_point_x_m, ref.model,
-                                              y0[i], dt),
+                                              y0[i], dt, ref.wind),
                                   result, i) for i, c in enumerate(cases)]
     return _combine(study, scenario, ref, cases, flights)
 

@@ -46,7 +46,8 @@ RESULTS = {  # per design: name -> (units, long name)
     "feasible": ("1", "1 if every margin >= 0"),
 }
 OUTPUT_INTERVAL_S = 0.05
-_OFF = Deviations.model_validate({k: {"enabled": False} for k in ("process_noise", "cl", "cd", "cm", "density")})
+_OFF = Deviations.model_validate({k: {"enabled": False}
+                                  for k in ("process_noise", "cl", "cd", "cm", "density", "wind")})
 
 
 @dataclass(frozen=True)
@@ -118,7 +119,7 @@ def evaluate_designs(problem: DesignProblem, x: np.ndarray) -> dict[str, np.ndar
         except ScenarioError as exc:  # e.g. a given solver.dt_s that is unstable for this shape
             raise ScenarioError(f"design {dict(zip(problem.names, xi.tolist()))}: {exc}") from None
         flight = Flight(setup.model, setup.initial_state, setup.dt_s, scenario.t_end_s, OUTPUT_INTERVAL_S, _OFF,
-                        mission)
+                        mission, setup.wind)
         nominal = fly_chunk(flight, 0, 1)
         flights = None
         if problem.robust:
