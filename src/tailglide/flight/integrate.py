@@ -235,7 +235,7 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
                     hi = mid
             s_end = 0.5 * (lo + hi)
         t_end = t + s_end * dt
-        while k < n_out and t_out[k] <= t_end + 1e-12 * dt:
+        while k < n_out and t_out[k] <= t_end + 1e-9 * dt:  # 1e-12 dt was below the rounding of t
             s = (t_out[k] - t) / dt
             for j in range(6):
                 states[i, k, j] = _hermite(y[j], f[j], y1[j], f1[j], dt, s)
