@@ -12,6 +12,8 @@ Prints, for the paper's baseline (built-in aerodynamics, 10 s):
 * a batch of N with +-2 % CL/CD scaling: against the same campaign flown one trajectory at a time
   with solve_ivp (timed on a subset and scaled by N; the per-trajectory cost is flat), as
   trajectories per second and sample-steps per second;
+* the same batch in a 5 m/s power-law wind with moderate Dryden turbulence and a 1-cosine gust,
+  against the batch in calm air (same keys), as a ratio of times;
 * building the aerodynamic table of a new shape (disk and memory caches bypassed).
 
 Ratios are against the baseline measured in the same run, so machine noise largely cancels.
@@ -89,6 +91,20 @@ def main() -> None:
     print(f"                 solve_ivp one at a time {t_ref_batch:8.1f} s (from {n_ref} flights)   ratio "
           f"{t_ref_batch / t_batch:8.1f}x")
     print(f"                 target >= 20 M sample-steps/s: {'met' if sps >= 20e6 else 'NOT met'}")
+
+    from tailglide.wind import Gust, SteadyWind, WindField
+    from tailglide.wind.dryden import severity_w20_m_s
+
+    windy = WindField.build(SteadyWind(profile="power", speed_m_s=5.0, direction_rad=math.radians(290.0)),
+                            heading_rad=math.radians(45.0), w20_m_s=severity_w20_m_s("moderate"),
+                            gust=Gust(3.0, 60.0, 3.0, speed_m_s=60.0))
+    keys = np.arange(1, n + 1, dtype=np.uint64)
+    integrate_batch(setup.model, states[:2], factors=factors[:2], noise_keys=keys[:2], wind=windy, **kw)
+    t_calm = best_of(lambda: integrate_batch(setup.model, states, factors=factors, noise_keys=keys, **kw), 3)
+    t_wind = best_of(lambda: integrate_batch(setup.model, states, factors=factors, noise_keys=keys, wind=windy,
+                                             **kw), 3)
+    print(f"batch of {n:,} in wind + moderate turbulence + gust {t_wind:8.3f} s, calm {t_calm:8.3f} s   ratio "
+          f"{t_wind / t_calm:.2f}x")
 
     shapes = [DuctedTail(gap_m=0.2 * g, stagger_m=0.2 * s) for g, s in [(0.8, 0.1), (0.5, -0.4), (1.2, 0.3)]]
     builtin_aero(shapes[0], use_cache=False)  # imports and section data loaded once

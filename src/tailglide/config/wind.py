@@ -69,9 +69,11 @@ class Gust(BaseModel):
     length_m: Annotated[float, Field(gt=0, le=10000)] = 50.0
     """Gust length [m], > 0 to 10000: the whole bump ("full", peak at half of it) or the rise ("ramp")."""
     start_time_s: Annotated[float, Field(ge=0, le=3600)] | None = None
-    """Time the gust starts [s]; it is then passed at the release airspeed. Give this or ``start_distance_m``."""
+    """Time the gust starts [s], 0 to 3600; it is then passed at the release airspeed. Give this or
+    ``start_distance_m``."""
     start_distance_m: Annotated[float, Field(ge=-100000, le=100000)] | None = None
-    """Range at which the gust starts [m] (a gust frozen in space, passed at the ground speed)."""
+    """Range at which the gust starts [m], -100000 to 100000 (a gust frozen in space, passed at the
+    ground speed)."""
     axis: Literal["vertical", "along_track"] = "vertical"
     shape: Literal["full", "ramp"] = "full"
     """"full": up and back down over length_m; "ramp": up over length_m and held (MIL-F-8785C's form)."""
