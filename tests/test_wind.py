@@ -155,3 +155,24 @@ def test_scenario_wind_field():
     assert f.windy and f.turbulent
     assert f.evaluate([0.0], [0.0], [300.0])[0] == pytest.approx([-4.0, 0.0, 0.0], abs=1e-12)
     assert not wind_field(scenario_from_dict({})).windy
+
+
+def test_wind_sections_round_trip_through_toml(tmp_path):
+    """A scenario with every wind section saved and loaded back is equal, and its wind table path
+    still points at the file."""
+    from tailglide.config import load_scenario
+    from tailglide.config.dump import save_scenario
+
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "w.csv").write_text("altitude_m,speed_m_s,direction_deg\n0,3,10\n100,5,10\n")
+    sc = scenario_from_dict({"deployment": {"heading_deg": 45.0},
+                             "environment": {"wind": {"profile": "table", "table": "w.csv"},
+                                             "turbulence": {"enabled": True, "w20_m_s": 12.0},
+                                             "gust": {"enabled": True, "start_distance_m": 40.0}},
+                             "deviations": {"wind": {"speed_sigma": 0.3}}}, base_dir=tmp_path / "in")
+    (tmp_path / "out").mkdir()
+    back = load_scenario(save_scenario(sc, tmp_path / "out" / "s.toml"))
+    assert back.model_dump(exclude={"environment"}) == sc.model_dump(exclude={"environment"})
+    assert back.environment.turbulence == sc.environment.turbulence and back.environment.gust == sc.environment.gust
+    assert back.wind_table_path().resolve() == (tmp_path / "in" / "w.csv").resolve()
+    np.testing.assert_allclose(steady_wind(back).speed_at([50.0]), [4.0])

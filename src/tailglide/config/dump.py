@@ -60,12 +60,14 @@ def _table(lines: list[str], path: list[str], data: dict) -> None:
 
 def scenario_to_toml(scenario: Scenario, *, directory: str | Path | None = None) -> str:
     """TOML text of ``scenario``; with ``directory``, the file paths of ``[aero]`` (table,
-    surrogate) are written as seen from it (relative when possible, else absolute)."""
+    surrogate) and the wind table are written as seen from it (relative when possible, else absolute)."""
     data = scenario.model_dump(mode="python")
     if directory is not None:
         for key, path in (("table", scenario.table_path()), ("surrogate", scenario.surrogate_path())):
             if path is not None:
                 data["aero"][key] = _relative(path, directory)
+        if scenario.wind_table_path() is not None:
+            data["environment"]["wind"]["table"] = _relative(scenario.wind_table_path(), directory)
     lines = ["# tailglide scenario"]
     _table(lines, [], data)
     return "\n".join(lines) + "\n"
