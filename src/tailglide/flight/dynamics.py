@@ -132,8 +132,14 @@ def air_and_coefficients(u, w, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
 def derivatives_sc(u, w, q, st, ct, h, P, coef, air, k_cl, k_cd, k_cm, n_rho, wx, wh):
     """:func:`derivatives_wind` with the pitch angle given as its sine ``st`` and cosine ``ct``
     (the integrator updates them by rotation instead of calling sin and cos at every stage)."""
-    ua = u - (wx * ct + wh * st)
-    wa = w - (wx * st - wh * ct)
+    return derivatives_air(u, w, u - (wx * ct + wh * st), w - (wx * st - wh * ct), q, st, ct, h, P, coef, air, k_cl,
+                           k_cd, k_cm, n_rho)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def derivatives_air(u, w, ua, wa, q, st, ct, h, P, coef, air, k_cl, k_cd, k_cm, n_rho):
+    """:func:`derivatives_sc` given the air-relative body velocities ``ua, wa`` [m/s] (the inertial
+    ones in calm air, so that still air costs nothing extra)."""
     v, alpha, rho, re, c_l, c_d, c_m = air_and_coefficients(ua, wa, h, P, coef, air, k_cl, k_cd, k_cm, n_rho)
     g, inv_m = P[P_G], P[P_INV_MASS]
     if v > 1e-9:

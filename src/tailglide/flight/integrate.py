@@ -41,7 +41,7 @@ from numba import njit, prange
 
 from tailglide import numba_cache  # noqa: F401  (registers the cache key over every kernel file)
 from tailglide.flight.budget import check_batch
-from tailglide.flight.dynamics import P_G, P_INV_IY, P_INV_MASS, FlightModel, derivatives_sc
+from tailglide.flight.dynamics import P_G, P_INV_IY, P_INV_MASS, FlightModel, derivatives_air
 from tailglide.wind import dryden
 from tailglide.wind.field import W_GUST, W_PROFILE, W_TURB, WindField, wind_vector
 from tailglide.wind.streams import normal_pair, stream_key
@@ -159,9 +159,9 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
         wx0, wy0, wh0 = _wind(W, prof, 0.0, y[4], y[5], kc, ks, z0, z0, 0.0)
         y[0] += wx0 * ct0 + wh0 * st0
         y[1] += wx0 * st0 - wh0 * ct0
-    f[0], f[1], f[2], f[3], f[4], f[5] = derivatives_sc(y[0], y[1], y[2], st0, ct0, y[5], P, coef, air, k_cl, k_cd,
-                                                        k_cm, n_rho, wx0, wh0)
     ua, wa = _air_velocity(y, st0, ct0, wx0, wh0)
+    f[0], f[1], f[2], f[3], f[4], f[5] = derivatives_air(y[0], y[1], ua, wa, y[2], st0, ct0, y[5], P, coef, air, k_cl,
+                                                         k_cd, k_cm, n_rho)
     amax = abs(math.atan2(wa, ua))
     e_kin0 = 0.5 * (y[0] * y[0] + y[1] * y[1] + iy_per_m * y[2] * y[2])
     e_max = DIVERGENCE_ENERGY_RATIO * (e_kin0 + P[P_G] * max(y[5], 0.0))
@@ -178,7 +178,7 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
     if _diverged(y, f, e_max, iy_per_m):
         status[i] = STATUS_DIVERGED
         t_stop[i] = 0.0
-    wx = wh = 0.0
+    wx1 = wh1 = 0.0
     for n in range(n_steps if status[i] == STATUS_FLYING else 0):
         if turbulent:  # exact filter step at the airspeed of the step's start, held over the step
             ua, wa = _air_velocity(y, st0, ct0, wx0, wh0)
@@ -188,25 +188,31 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
         for j in range(6):
             yt[j] = y[j] + half * f[j]
         st, ct = _rotate(st0, ct0, half * f[3])
+        ua, wa = yt[0], yt[1]
         if windy:
             wx, _, wh = _wind(W, prof, t + half, yt[4], yt[5], kc, ks, z0, z1, 0.5)
-        k2[0], k2[1], k2[2], k2[3], k2[4], k2[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
+            ua, wa = _air_velocity(yt, st, ct, wx, wh)
+        k2[0], k2[1], k2[2], k2[3], k2[4], k2[5] = derivatives_air(yt[0], yt[1], ua, wa, yt[2], st, ct,
+                                                                   yt[5], P, coef, air, k_cl, k_cd, k_cm, n_rho)
         for j in range(6):
             yt[j] = y[j] + half * k2[j]
         st, ct = _rotate(st0, ct0, half * k2[3])
+        ua, wa = yt[0], yt[1]
         if windy:
             wx, _, wh = _wind(W, prof, t + half, yt[4], yt[5], kc, ks, z0, z1, 0.5)
-        k3[0], k3[1], k3[2], k3[3], k3[4], k3[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
+            ua, wa = _air_velocity(yt, st, ct, wx, wh)
+        k3[0], k3[1], k3[2], k3[3], k3[4], k3[5] = derivatives_air(yt[0], yt[1], ua, wa, yt[2], st, ct,
+                                                                   yt[5], P, coef, air, k_cl, k_cd, k_cm, n_rho)
         for j in range(6):
             yt[j] = y[j] + dt * k3[j]
         st, ct = _rotate(st0, ct0, dt * k3[3])
         t1 = (n + 1) * dt
+        ua, wa = yt[0], yt[1]
         if windy:
             wx, _, wh = _wind(W, prof, t1, yt[4], yt[5], kc, ks, z0, z1, 1.0)
-        k4[0], k4[1], k4[2], k4[3], k4[4], k4[5] = derivatives_sc(yt[0], yt[1], yt[2], st, ct, yt[5], P, coef, air,
-                                                                  k_cl, k_cd, k_cm, n_rho, wx, wh)
+            ua, wa = _air_velocity(yt, st, ct, wx, wh)
+        k4[0], k4[1], k4[2], k4[3], k4[4], k4[5] = derivatives_air(yt[0], yt[1], ua, wa, yt[2], st, ct,
+                                                                   yt[5], P, coef, air, k_cl, k_cd, k_cm, n_rho)
         for j in range(6):
             y1[j] = y[j] + dt / 6.0 * (f[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         if noisy:
@@ -214,11 +220,12 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
             y1[0] += noise[0] * sq_dt * n_u
             y1[1] += noise[1] * sq_dt * n_w
         st1, ct1 = math.sin(y1[3]), math.cos(y1[3])
-        wx1 = wh1 = 0.0
+        ua1, wa1 = y1[0], y1[1]
         if windy:
             wx1, _, wh1 = _wind(W, prof, t1, y1[4], y1[5], kc, ks, z0, z1, 1.0)
-        f1[0], f1[1], f1[2], f1[3], f1[4], f1[5] = derivatives_sc(y1[0], y1[1], y1[2], st1, ct1, y1[5], P, coef,
-                                                                  air, k_cl, k_cd, k_cm, n_rho, wx1, wh1)
+            ua1, wa1 = _air_velocity(y1, st1, ct1, wx1, wh1)
+        f1[0], f1[1], f1[2], f1[3], f1[4], f1[5] = derivatives_air(y1[0], y1[1], ua1, wa1, y1[2], st1, ct1, y1[5], P,
+                                                                   coef, air, k_cl, k_cd, k_cm, n_rho)
         if _diverged(y1, f1, e_max, iy_per_m):
             status[i] = STATUS_DIVERGED
             t_stop[i] = t
@@ -243,8 +250,7 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
                 wind_out[i, k, 0], wind_out[i, k, 1], wind_out[i, k, 2] = _wind(
                     W, prof, t_out[k], states[i, k, 4], states[i, k, 5], kc, ks, z0, z1, s)
             k += 1
-        ua, wa = _air_velocity(y1, st1, ct1, wx1, wh1)
-        a = abs(math.atan2(wa, ua))
+        a = abs(math.atan2(wa1, ua1))
         if a > amax:
             amax = a
         if landed:
@@ -257,8 +263,9 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
         for j in range(6):
             y[j] = y1[j]
             f[j] = f1[j]
-        for j in range(dryden.N_STATES):
-            z0[j] = z1[j]
+        if turbulent:
+            for j in range(dryden.N_STATES):
+                z0[j] = z1[j]
         st0, ct0 = st1, ct1
         wx0, wh0 = wx1, wh1
         t = t1

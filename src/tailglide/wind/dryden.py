@@ -102,6 +102,8 @@ def _second_order(z1, z2, s, n1, n2):
         for k in range(3, 30):
             total += term
             term *= x / (k + 1)
+            if term < 1e-17 * total:
+                break
         q11 = e2 * total
     else:
         q11 = 1.0 - e2 * (1.0 + x + 0.5 * x * x)

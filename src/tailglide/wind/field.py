@@ -8,6 +8,14 @@ w_h (its plane is the vertical plane of the track) and reports w_y; the 6-DOF mo
 Per flight, a Monte Carlo deviation scales the steady wind by k_W and turns its direction by
 delta_psi (clockwise): it enters as ``kc = k_W cos(delta_psi)``, ``ks = k_W sin(delta_psi)``
 (1, 0 nominal). Turbulence enters through its normalised filter states (:mod:`tailglide.wind.dryden`).
+
+A flight model uses it as the 3-DOF integrator does: once per flight ``dryden.start(z0, key, lateral)``
+and the sub-stream keys ``stream_key(key, j)`` (j = 0, 1; and 2 with the lateral states), once per
+step ``dryden.advance(z1, keys, step, airspeed, h, dt)`` from a copy of ``z0``, and at each stage
+``wind_vector(*field.kernel_args, t, x, h, kc, ks, *z)`` with the states interpolated linearly
+between ``z0`` and ``z1`` at the stage's fraction of the step (w from ``z[1], z[2]``, v from
+``z[3], z[4]``). The 3-DOF model passes zeros for the lateral states, so its w_y is the steady
+crosswind only.
 """
 
 from __future__ import annotations
