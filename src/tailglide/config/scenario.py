@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from tailglide.config.limits import check_extent, check_scenario
 from tailglide.config.optimization import Optimization
+from tailglide.config.wind import Gust, Turbulence, Wind, WindDeviation
 from tailglide.errors import ScenarioError
 from tailglide.geometry import DuctedTail, Naca4
 
@@ -151,6 +152,9 @@ class Deployment(BaseModel):
     """6-DOF model only: roll rate p at release [deg/s], -3600 to 3600."""
     yaw_rate_deg_s: Annotated[float, Field(ge=-3600, le=3600)] = 0.0
     """6-DOF model only: yaw rate r at release [deg/s], -3600 to 3600."""
+    heading_deg: Annotated[float, Field(ge=0, le=360)] = 0.0
+    """Release track, clockwise from north [deg], 0 to 360: the direction of the range x (a wind
+    component along it is a tailwind)."""
 
 
 class Mission(BaseModel):
@@ -212,6 +216,9 @@ class Environment(BaseModel):
     atmosphere: Literal["isa", "frozen"] = "isa"
     """"isa": ICAO standard atmosphere at the current height; "frozen": the release-height values
     throughout (used for closed-form checks)."""
+    wind: Wind = Wind()
+    turbulence: Turbulence = Turbulence()
+    gust: Gust = Gust()
 
 
 class Dynamics(BaseModel):
@@ -292,6 +299,7 @@ class Deviations(BaseModel):
     cd: CoefficientDeviation = CoefficientDeviation()
     cm: CoefficientDeviation = CoefficientDeviation()
     density: DensityDeviation = DensityDeviation()
+    wind: WindDeviation = WindDeviation()
 
 
 class Scenario(BaseModel):
@@ -334,6 +342,10 @@ class Scenario(BaseModel):
     def table_path(self) -> Path | None:
         """Absolute path of the aerodynamic table, if any."""
         return self._path(self.aero.table)
+
+    def wind_table_path(self) -> Path | None:
+        """Absolute path of the wind table, if any."""
+        return self._path(self.environment.wind.table)
 
     def surrogate_path(self) -> Path | None:
         """Absolute path of the surrogate file, if any."""
