@@ -160,6 +160,20 @@ def test_mesh_dictionaries_place_the_box_and_the_point_outside_the_body():
     assert "symmetry { type symmetryPlane; faces ( (0 1 5 4) ); }" in block_mesh_dict(tail.chord_m, h0)
 
 
+def test_snappy_keeps_every_face_within_checkmesh_skewness_limit():
+    """checkMesh fails a mesh with any face, internal or boundary, of skewness > 4 (OpenFOAM's
+    primitiveMesh::skewThreshold_); snappyHexMesh must be held to the same limit on both, or its
+    snapping leaves wall faces that checkMesh then refuses (the optimum's medium mesh did, at 4.81)."""
+    import re
+
+    from tailglide.cfd.snappy import SnappySpec, snappy_dict
+
+    for tail in (DuctedTail(), OPTIMUM):
+        text = snappy_dict(tail, g3.default_plate(tail), SnappySpec(reynolds=8e5, level="medium"))
+        got = {k: float(v) for k, v in re.findall(r"max(Boundary|Internal)Skewness\s+([\d.]+);", text)}
+        assert set(got) == {"Boundary", "Internal"} and max(got.values()) <= 4.0
+
+
 def test_case3d_reference_values_give_full_span_coefficients():
     from tailglide.cfd.case import Freestream
     from tailglide.cfd.case3d import drag_dir3d, function_objects3d, lift_dir3d, velocity3d

@@ -53,6 +53,12 @@ from tailglide.io import save_text
 LEVELS = {"smoke": 0.9, "coarse": 0.5, "medium": 0.5 / 1.3, "fine": 0.5 / 1.3**2}
 DOMAIN_C = ((-5.0, 10.0), (0.0, 4.0), (-4.0, 4.0))
 SURFACE_LEVEL, FEATURE_LEVEL = 4, 4
+#: Largest skewness snappyHexMesh may leave on a wall face: checkMesh's own limit (4, for internal
+#: and boundary faces alike). snappy's usual 20 let the snapping of the optimum's upper trailing edge
+#: (0.5 mm blunt base, 4.8 mm surface cells on the medium level) leave a row of wall faces at 4.8,
+#: which checkMesh then failed; at 4 snappy relaxes those few points instead. The baseline's
+#: coarse and medium meshes and the optimum's coarse one come out byte-identical either way.
+BOUNDARY_SKEWNESS = 4
 WALLS = REGIONS
 
 
@@ -257,7 +263,7 @@ addLayersControls
 meshQualityControls
 {{
     maxNonOrtho     65;
-    maxBoundarySkewness 20;
+    maxBoundarySkewness {BOUNDARY_SKEWNESS};
     maxInternalSkewness 4;
     maxConcave      80;
     minVol          1e-13;
