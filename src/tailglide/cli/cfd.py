@@ -63,8 +63,10 @@ ProcsOpt = typer.Option(2, "--procs", "-n", help="MPI ranks (1 = serial).")
 PLATE_MM = Number(0.0, 1000.0, "mm", low_open=True)
 DimOpt = typer.Option(2, "--dimension", "-d", help="2: sections in 2-D flow; 3: the duct with side plates "
                       "(half model, snappyHexMesh; levels smoke, coarse, medium, fine).")
-PlateOpt = typer.Option(None, "--plate-thickness", help="3-D: side-plate thickness [mm]; default 0.025 c (5 mm).")
-EdgeOpt = typer.Option("round", "--plate-edge", help="3-D: side-plate rim, round or square.")
+PlateOpt = typer.Option(None, "--plate-thickness", help="3-D: side-plate thickness [mm]; default the scenario's "
+                        "shape.plate_thickness_m, else 0.025 c (5 mm).")
+EdgeOpt = typer.Option(None, "--plate-edge", help="3-D: side-plate rim, round or square; default the scenario's "
+                       "shape.plate_edge, else round.")
 ResumeOpt = typer.Option(False, "--resume", help="3-D: keep finished cases and go on from where a run stopped.")
 
 
@@ -94,7 +96,7 @@ def run_command(
     window: int = typer.Option(100, "--window", help="Convergence window [iterations]."),
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
     resume: bool = ResumeOpt,
 ) -> None:
     """Run one shape over a list of angles; write OUT/table.csv in the format `[aero] source = "table"` reads."""
@@ -150,7 +152,7 @@ def mesh_command(
     y_plus: Optional[float] = typer.Option(None, "--y-plus", help="Target y+ of the first cell (2-D 1, 3-D 50)."),
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
 ) -> None:
     """Mesh the shape (gmsh -> OUT/constant/polyMesh) and report checkMesh's verdict (when OpenFOAM is there)."""
     from tailglide.cfd.case import Freestream
@@ -188,7 +190,7 @@ def mesh_study_command(
     procs: int = ProcsOpt,
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
     resume: bool = ResumeOpt,
     levels: str = typer.Option("coarse,medium,fine", "--levels", help="3-D: the levels to run, in this order."),
     max_iter: int = typer.Option(3000, "--max-iter", help="3-D: iteration limit per level."),

@@ -33,17 +33,25 @@ def check_angles(angles: list[float]) -> list[float]:
     return angles
 
 
-def plate_for(tail, thickness_mm: float | None, edge: str):
-    """The side plate of ``--plate-thickness`` [mm] and ``--plate-edge``, checked against the tail."""
-    from tailglide.cfd.geometry3d import default_plate
+def plate_for(tail, thickness_mm: float | None, edge: str | None, shape=None):
+    """The side plate: ``--plate-thickness`` [mm] and ``--plate-edge`` where given, else the scenario's
+    ``[shape] plate_thickness_m`` and ``plate_edge`` (``shape``, when there is one), else the default
+    (0.025 c, round); checked against the tail, the error naming where the bad value came from."""
+    from tailglide.cfd.geometry3d import check_plate, default_plate
 
+    from_cli = thickness_mm is not None or edge is not None
+    if thickness_mm is not None:
+        thickness_m = thickness_mm * 1e-3
+    else:
+        thickness_m = None if shape is None else shape.plate_thickness_m
+    if edge is None:
+        edge = (None if shape is None else shape.plate_edge) or "round"
     try:
-        plate = default_plate(tail, None if thickness_mm is None else thickness_mm * 1e-3, edge)
-        from tailglide.cfd.geometry3d import check_plate
-
+        plate = default_plate(tail, thickness_m, edge)
         check_plate(tail, plate)
     except ValueError as exc:
-        raise ScenarioError(f"--plate-thickness / --plate-edge: {exc}") from None
+        where = "--plate-thickness / --plate-edge" if from_cli else "[shape] plate_thickness_m / plate_edge"
+        raise ScenarioError(f"{where}: {exc}") from None
     return plate
 
 
@@ -84,7 +92,7 @@ def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitud
     mesh_level(level, 3)
     check_angles(angles)
     sc, tail = _shape(scenario)
-    plate = plate_for(tail, plate_thickness, plate_edge)
+    plate = plate_for(tail, plate_thickness, plate_edge, sc.shape)
     _require_tools()
     check_output_dir(out, "--out", probe_name="summary.json")
 
@@ -118,7 +126,7 @@ def mesh3d(*, scenario, out: Path, level: str, speed, altitude, y_plus: float, p
 
     mesh_level(level, 3)
     sc, tail = _shape(scenario)
-    plate = plate_for(tail, plate_thickness, plate_edge)
+    plate = plate_for(tail, plate_thickness, plate_edge, sc.shape)
     _require_tools()
     check_output_dir(out, "--out", probe_name="mesh.json")
     fs = Freestream.from_flight(speed or sc.deployment.speed_m_s,

@@ -40,6 +40,13 @@ class Shape(BaseModel):
     l2_c: Annotated[float, Field(ge=-5, le=5)] = 0.0
     """L2: horizontal distance between the trailing edges, positive when the upper one is ahead
     [chords], -5 to 5, at most 10 m (|L2| c)."""
+    plate_thickness_m: Annotated[float, Field(gt=0, le=0.5)] | None = None
+    """Thickness of each side plate [m] in the 3-D CFD (``tailglide cfd ... --dimension 3``): > 0 and
+    below both the sections' smallest clearance and half the span; default (unset) 0.025 c. The
+    built-in model and the 2-D CFD take the plates as infinitely thin end plates."""
+    plate_edge: Literal["round", "square"] | None = None
+    """Rim of the side plates in the 3-D CFD: "round" (the default when unset: fillets of 0.45 times
+    the thickness) or "square"."""
 
     @model_validator(mode="after")
     def _sections_valid(self) -> "Shape":
@@ -49,6 +56,13 @@ class Shape(BaseModel):
         Naca4.from_code(self.airfoil)
         check_extent(self.chord_m, self.l1_c, self.l2_c)
         self.tail().check_clearance()
+        if self.plate_thickness_m is not None:
+            tail = self.tail()
+            limit = min(tail.min_clearance_m(), 0.5 * self.span_m)
+            if self.plate_thickness_m >= limit:  # a plate as thick as the gap it closes is a block
+                raise ValueError(f"plate_thickness_m = {self.plate_thickness_m:g} m with l1_c = {self.l1_c:g}, "
+                                 f"l2_c = {self.l2_c:g}: allowed: below the sections' smallest clearance "
+                                 f"({tail.min_clearance_m():.4g} m) and half the span ({0.5 * self.span_m:g} m)")
         return self
 
     def tail(self) -> DuctedTail:
