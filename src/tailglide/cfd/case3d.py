@@ -33,9 +33,12 @@ from tailglide.cfd.case import (
 from tailglide.geometry import DuctedTail
 
 
-def velocity3d(fs: Freestream) -> tuple[float, float, float]:
-    a = math.radians(fs.alpha_deg)
-    return (fs.speed_m_s * math.cos(a), 0.0, fs.speed_m_s * math.sin(a))
+def velocity3d(fs: Freestream, beta_deg: float = 0.0) -> tuple[float, float, float]:
+    """V (cos alpha cos beta, -sin beta, sin alpha cos beta): beta > 0 with the wind from the right
+    (+y), the convention of :mod:`tailglide.aero.lateral`."""
+    a, b = math.radians(fs.alpha_deg), math.radians(beta_deg)
+    return (fs.speed_m_s * math.cos(a) * math.cos(b), -fs.speed_m_s * math.sin(b) + 0.0,  # no "-0" in files
+            fs.speed_m_s * math.sin(a) * math.cos(b))
 
 
 def lift_dir3d(fs: Freestream) -> tuple[float, float, float]:
@@ -43,18 +46,18 @@ def lift_dir3d(fs: Freestream) -> tuple[float, float, float]:
     return (-math.sin(a), 0.0, math.cos(a))
 
 
-def drag_dir3d(fs: Freestream) -> tuple[float, float, float]:
-    a = math.radians(fs.alpha_deg)
-    return (math.cos(a), 0.0, math.sin(a))
+def drag_dir3d(fs: Freestream, beta_deg: float = 0.0) -> tuple[float, float, float]:
+    """Along the freestream (wind axes); lift stays normal to it in the x-z plane."""
+    return tuple(v / fs.speed_m_s for v in velocity3d(fs, beta_deg))
 
 
 #: Moments about the tail reference point, the origin of the 3-D case (CofR of the force objects).
 ORIGIN = (0.0, 0.0)
 
 
-def _coeffs(name: str, patches: list[str], fs: Freestream, area_m2: float) -> str:
+def _coeffs(name: str, patches: list[str], fs: Freestream, area_m2: float, beta_deg: float = 0.0) -> str:
     extra = f"""        liftDir         {_vec(lift_dir3d(fs))};
-        dragDir         {_vec(drag_dir3d(fs))};
+        dragDir         {_vec(drag_dir3d(fs, beta_deg))};
         pitchAxis       (0 1 0);
         magUInf         {fs.speed_m_s:.10g};
         lRef            {fs.chord_m:.10g};
@@ -72,11 +75,13 @@ def field_planes(tail: DuctedTail) -> dict[str, tuple[tuple, tuple]]:
             "crossflow": ((x_te + 0.5 * c, 0.0, 0.0), (1, 0, 0))}
 
 
-def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail) -> str:
-    """forceCoeffs per wall and total (on S / 2, see the module docstring), forces, y+, fields."""
-    area = 0.5 * tail.span_m * tail.chord_m
-    text = "".join(_coeffs(f"coeffs_{w}", [w], fs, area) for w in walls)
-    text += _coeffs("coeffs_total", walls, fs, area)
+def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail, *, beta_deg: float = 0.0,
+                       full: bool = False) -> str:
+    """forceCoeffs per wall and total (on S / 2, see the module docstring; the full model on S),
+    forces, y+, fields."""
+    area = (1.0 if full else 0.5) * tail.span_m * tail.chord_m
+    text = "".join(_coeffs(f"coeffs_{w}", [w], fs, area, beta_deg) for w in walls)
+    text += _coeffs("coeffs_total", walls, fs, area, beta_deg)
     text += "".join(_forces(f"forces_{w}", [w], fs, ORIGIN) for w in walls)
     planes = "".join(f"""            {name}
             {{
@@ -116,12 +121,16 @@ def function_objects3d(walls: list[str], fs: Freestream, tail: DuctedTail) -> st
 
 
 def write_case3d(case_dir: str | Path, walls: list[str], fs: Freestream, tail: DuctedTail, *,
-                 numerics: Numerics = Numerics()) -> Path:
+                 numerics: Numerics = Numerics(), beta_deg: float = 0.0, full: bool = False) -> Path:
     """Write ``0/``, ``constant/`` (not the mesh) and ``system/`` of the half-model case (the
-    mid-span plane a ``symmetryPlane``; wall functions: the first cell in the log layer)."""
+    mid-span plane a ``symmetryPlane``; wall functions: the first cell in the log layer), or with
+    ``full`` of the whole duct (no symmetry plane) in a freestream of sideslip ``beta_deg``."""
     check_words("walls", walls)  # before anything is built from them
-    return write_case_files(case_dir, walls, fs, function_objects3d(walls, fs, tail), numerics=numerics,
-                            velocity=velocity3d(fs), side_patch=SYMMETRY_PATCH, walls_resolved=False)
+    if beta_deg and not full:
+        raise ValueError(f"beta = {beta_deg:g} deg: allowed only on the full model (the half model is symmetric)")
+    return write_case_files(case_dir, walls, fs, function_objects3d(walls, fs, tail, beta_deg=beta_deg, full=full),
+                            numerics=numerics, velocity=velocity3d(fs, beta_deg),
+                            side_patch="" if full else SYMMETRY_PATCH, walls_resolved=False)
 
 
 #: The mid-span plane of the half model.

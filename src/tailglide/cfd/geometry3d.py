@@ -163,11 +163,13 @@ class Surface:
 
 
 def build_surface(tail: DuctedTail, plate: Plate | None = None, *, n_per_side: int = 100,
-                  size_m: float | None = None, overlap_m: float | None = None) -> Surface:
+                  size_m: float | None = None, overlap_m: float | None = None, full: bool = False) -> Surface:
     """The fused half-model solid as a triangulated surface (see the module docstring).
 
     ``size_m`` is the largest triangle edge (default c / 20); ``overlap_m`` how far the sections
-    reach through the symmetry plane (default c / 20). Raises :class:`ValueError` for a bad plate.
+    reach through the symmetry plane (default c / 20). ``full``: the whole duct instead, both
+    sections from plate to plate and both plates (the plate region holds the two), for a flow that
+    is not symmetric about mid-span (sideslip). Raises :class:`ValueError` for a bad plate.
     """
     import gmsh
 
@@ -176,7 +178,7 @@ def build_surface(tail: DuctedTail, plate: Plate | None = None, *, n_per_side: i
     check_plate(tail, plate)
     c, b, t = tail.chord_m, tail.span_m, plate.thickness_m
     size = size_m or c / 20.0
-    overlap = overlap_m if overlap_m is not None else c / 20.0
+    overlap = 0.5 * b + 0.5 * t if full else (overlap_m if overlap_m is not None else c / 20.0)
     # not interruptible: a Dask worker meshes in a worker thread (see tailglide.cfd.mesh.generate)
     gmsh.initialize(["-noenv"], readConfigFiles=False, interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
@@ -188,7 +190,10 @@ def build_surface(tail: DuctedTail, plate: Plate | None = None, *, n_per_side: i
             face = _polygon_face(occ, contour[:-1], -overlap)
             out = occ.extrude([(2, face)], 0.0, overlap + 0.5 * b + 0.5 * t, 0.0)
             vols += [d for d in out if d[0] == 3]
-        vols.append(_plate_solid(gmsh, plate_outline_m(tail, plate, n_per_side), 0.5 * b, plate))
+        outline = plate_outline_m(tail, plate, n_per_side)
+        vols.append(_plate_solid(gmsh, outline, 0.5 * b, plate))
+        if full:
+            vols.append(_plate_solid(gmsh, outline, -0.5 * b - t, plate))
         fused, _ = occ.fuse([vols[0]], vols[1:])
         occ.synchronize()
         if len([d for d in fused if d[0] == 3]) != 1:
@@ -198,7 +203,7 @@ def build_surface(tail: DuctedTail, plate: Plate | None = None, *, n_per_side: i
         gmsh.option.setNumber("Mesh.MeshSizeMin", min(size / 10.0, 0.25 * t))
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 8)
         gmsh.model.mesh.generate(2)
-        return _collect(gmsh, regions, overlap, plate)
+        return _collect(gmsh, regions, 0.0 if full else overlap, plate)
     except Exception as exc:  # gmsh raises plain Exceptions
         if isinstance(exc, (AeroDataError, ValueError)):
             raise
@@ -234,13 +239,13 @@ def _polygon_face(occ, xz: np.ndarray, y: float) -> int:
 
 
 def _classify(gmsh, span_m: float, thickness_m: float) -> dict[str, list[int]]:
-    """Faces of the union by element: wholly at y >= b/2 is the plate, else by the sign of z
+    """Faces of the union by element: wholly at |y| >= b/2 is a plate, else by the sign of z
     (OpenCASCADE's bounding boxes are padded by its tolerance: compare with t / 4)."""
     regions: dict[str, list[int]] = {name: [] for name in REGIONS}
     eps = 0.25 * thickness_m
     for _, tag in gmsh.model.getEntities(2):
         x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(2, tag)
-        if y0 >= 0.5 * span_m - eps:
+        if y0 >= 0.5 * span_m - eps or y1 <= -0.5 * span_m + eps:
             regions["plate"].append(tag)
         else:
             regions["upper" if 0.5 * (z0 + z1) > 0 else "lower"].append(tag)

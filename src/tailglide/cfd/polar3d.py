@@ -50,7 +50,7 @@ def _reusable_mesh(mesh_dir: Path, spec: SnappySpec, plate: Plate) -> Mesh3DRepo
     except (OSError, ValueError, TypeError):
         return None
     same = report.info.get("level") == spec.level and report.info.get("plate") == asdict(plate) \
-        and report.quality.get("ok")
+        and report.info.get("full", False) == spec.full and report.quality.get("ok")
     return report if same else None
 
 
@@ -67,8 +67,9 @@ def mesh_for(out: Path, tail: DuctedTail, spec: SnappySpec, plate: Plate, resume
 
 def run_case3d(case_dir: str | Path, mesh: Mesh3DReport, fs: Freestream, tail: DuctedTail, *,
                numerics: Numerics = Numerics(), rule: Convergence = Convergence(), resume: bool = False,
-               on_poll=None, timeout_s: float | None = None) -> CaseResult:
-    """Set up and run one angle on ``mesh`` (or go on with it, ``resume``); writes ``result.json``."""
+               on_poll=None, timeout_s: float | None = None, beta_deg: float = 0.0) -> CaseResult:
+    """Set up and run one angle on ``mesh`` (or go on with it, ``resume``); writes ``result.json``.
+    ``beta_deg``: sideslip, on a full-model mesh (``mesh.info["full"]``)."""
     case = Path(case_dir)
     done = case / "result.json"
     if resume and done.is_file():
@@ -91,7 +92,8 @@ def run_case3d(case_dir: str | Path, mesh: Mesh3DReport, fs: Freestream, tail: D
             shutil.rmtree(case)
         copy_polymesh(mesh.mesh_dir, case)
         write_case3d(case, mesh.walls, fs, tail,
-                     numerics=Numerics(**{**asdict(numerics), "max_iterations": rule.max_iterations}))
+                     numerics=Numerics(**{**asdict(numerics), "max_iterations": rule.max_iterations}),
+                     beta_deg=beta_deg, full=bool(mesh.info.get("full", False)))
     poll = None if on_poll is None else (lambda it, h, v, e: on_poll(it, {**h, "case_dir": str(case)}, v, e))
     run = run_solver(case, rule, n_procs=numerics.n_procs, resume=go_on,
                      write_every=write_interval(rule.max_iterations), on_poll=poll, timeout_s=timeout_s)

@@ -73,6 +73,8 @@ class SnappySpec:
     expansion: float = 1.3
     surface_level: int = SURFACE_LEVEL
     feature_level: int = FEATURE_LEVEL
+    full: bool = False
+    """The whole duct (both plates, y from -4 c to 4 c, no symmetry plane), for sideslip."""
 
     def __post_init__(self) -> None:
         if self.level not in LEVELS:
@@ -114,18 +116,19 @@ def _vec(v) -> str:
     return "(" + " ".join(f"{x:.9g}" for x in v) + ")"
 
 
-def domain_m(chord_m: float, h0: float) -> tuple[tuple[float, float], ...]:
-    """The box [m], each side a whole number of background cells."""
+def domain_m(chord_m: float, h0: float, full: bool = False) -> tuple[tuple[float, float], ...]:
+    """The box [m], each side a whole number of background cells (``full``: mirrored in y)."""
     out = []
-    for lo, hi in DOMAIN_C:
+    for k, (lo, hi) in enumerate(DOMAIN_C):
+        lo = -hi if full and k == 1 else lo
         n = max(1, round((hi - lo) * chord_m / h0))
         lo_m = lo * chord_m
         out.append((lo_m, lo_m + n * h0))
     return tuple(out)
 
 
-def block_mesh_dict(chord_m: float, h0: float) -> str:
-    (x0, x1), (y0, y1), (z0, z1) = domain_m(chord_m, h0)
+def block_mesh_dict(chord_m: float, h0: float, full: bool = False) -> str:
+    (x0, x1), (y0, y1), (z0, z1) = domain_m(chord_m, h0, full)
     n = [max(1, round((b - a) / h0)) for a, b in ((x0, x1), (y0, y1), (z0, z1))]
     verts = [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0), (x0, y0, z1), (x1, y0, z1), (x1, y1, z1),
              (x0, y1, z1)]
@@ -140,11 +143,10 @@ blocks ( hex (0 1 2 3 4 5 6 7) ({n[0]} {n[1]} {n[2]}) simpleGrading (1 1 1) );
 
 boundary
 (
-    symmetry {{ type symmetryPlane; faces ( (0 1 5 4) ); }}
-    farfield
+{'' if full else '    symmetry { type symmetryPlane; faces ( (0 1 5 4) ); }' + chr(10)}    farfield
     {{
         type patch;
-        faces ( (0 4 7 3) (1 2 6 5) (3 7 6 2) (0 3 2 1) (4 5 6 7) );
+        faces ( {'(0 1 5 4) ' if full else ''}(0 4 7 3) (1 2 6 5) (3 7 6 2) (0 3 2 1) (4 5 6 7) );
     }}
 );
 """
@@ -160,28 +162,34 @@ FEATURE_DICT = """tail.stl
 """
 
 
-def _boxes(tail: DuctedTail, plate: Plate, h0: float) -> list[tuple[str, tuple, tuple, int]]:
-    """Refinement boxes (name, min, max, level) [m]: around the tail, its wake, the plate vortex."""
+def _boxes(tail: DuctedTail, plate: Plate, h0: float, full: bool = False) -> list[tuple[str, tuple, tuple, int]]:
+    """Refinement boxes (name, min, max, level) [m]: around the tail, its wake, the plate vortex
+    (``full``: the boxes reach to the other plate, which gets its own vortex box)."""
     c, b, t = tail.chord_m, tail.span_m, plate.thickness_m
     (xu, zu), (xl, zl) = tail.leading_edges_m()
     x0, x1 = min(xu, xl), max(xu, xl) + c
     z0, z1 = min(zu, zl) - 0.15 * c, max(zu, zl) + 0.15 * c
     tip = 0.5 * b + t
-    return [("near", (x0 - 0.5 * c, 0.0, z0 - 0.5 * c), (x1 + 0.5 * c, tip + 0.5 * c, z1 + 0.5 * c), 2),
-            ("wake", (x1, 0.0, z0 - 0.5 * c), (x1 + 4.0 * c, tip + 0.5 * c, z1 + 0.8 * c), 1),
-            ("vortex", (x0 - 0.1 * c, 0.5 * b - 0.2 * c, z0 - 0.2 * c),
-             (x1 + 1.5 * c, tip + 0.25 * c, z1 + 0.3 * c), 2)]
+    y0 = -tip - 0.5 * c if full else 0.0
+    boxes = [("near", (x0 - 0.5 * c, y0, z0 - 0.5 * c), (x1 + 0.5 * c, tip + 0.5 * c, z1 + 0.5 * c), 2),
+             ("wake", (x1, y0, z0 - 0.5 * c), (x1 + 4.0 * c, tip + 0.5 * c, z1 + 0.8 * c), 1),
+             ("vortex", (x0 - 0.1 * c, 0.5 * b - 0.2 * c, z0 - 0.2 * c),
+              (x1 + 1.5 * c, tip + 0.25 * c, z1 + 0.3 * c), 2)]
+    if full:
+        boxes.append(("vortex2", (x0 - 0.1 * c, -tip - 0.25 * c, z0 - 0.2 * c),
+                      (x1 + 1.5 * c, -0.5 * b + 0.2 * c, z1 + 0.3 * c), 2))
+    return boxes
 
 
 def snappy_dict(tail: DuctedTail, plate: Plate, spec: SnappySpec) -> str:
     c = tail.chord_m
     h0 = spec.background_m(c)
-    boxes = _boxes(tail, plate, h0)
+    boxes = _boxes(tail, plate, h0, spec.full)
     geometry = "".join(f"    {n} {{ type searchableBox; min {_vec(lo)}; max {_vec(hi)}; }}\n" for n, lo, hi, _ in boxes)
     regions = "".join(f"            {r} {{ name {r}; }}\n" for r in REGIONS)
     boxes_ref = "".join(f"        {n} {{ mode inside; levels ((1e15 {lv})); }}\n" for n, _, _, lv in boxes)
     first = 2.0 * first_cell_height_m(spec.reynolds, c, spec.y_plus)  # y+ at the first cell's centre
-    (_, _), (_, y1), (_, z1) = domain_m(c, h0)
+    (_, _), (_, y1), (_, z1) = domain_m(c, h0, spec.full)
     inside = (DOMAIN_C[0][0] * c + 0.37 * h0, y1 - 0.41 * h0, z1 - 0.43 * h0)
     lv = spec.surface_level
     return _foam_header("dictionary", "snappyHexMeshDict", "system") + f"""castellatedMesh true;
@@ -311,10 +319,10 @@ def build_mesh3d(out_dir: str | Path, tail: DuctedTail, spec: SnappySpec, plate:
     h0 = spec.background_m(c)
     surface_cell = h0 / 2**spec.surface_level
     t0 = time.monotonic()
-    surface = build_surface(tail, plate, size_m=min(surface_cell, c / 40.0), n_per_side=120)
+    surface = build_surface(tail, plate, size_m=min(surface_cell, c / 40.0), n_per_side=120, full=spec.full)
     write_mesh_case(out)
     write_stl(surface, out / "constant" / "triSurface" / "tail.stl")
-    save_text(out / "system" / "blockMeshDict", block_mesh_dict(c, h0))
+    save_text(out / "system" / "blockMeshDict", block_mesh_dict(c, h0, spec.full))
     save_text(out / "system" / "surfaceFeatureExtractDict",
               _foam_header("dictionary", "surfaceFeatureExtractDict", "system") + FEATURE_DICT)
     save_text(out / "system" / "snappyHexMeshDict", snappy_dict(tail, plate, spec))
@@ -333,7 +341,8 @@ def build_mesh3d(out_dir: str | Path, tail: DuctedTail, spec: SnappySpec, plate:
     info = {"level": spec.level, "background_m": h0, "surface_cell_m": surface_cell,
             "feature_cell_m": h0 / 2**spec.feature_level, "first_layer_m": 2.0 * first_cell_height_m(
                 spec.reynolds, c, spec.y_plus), "y_plus_target": spec.y_plus, "layers": spec.layers,
-            "expansion": spec.expansion, "domain_m": domain_m(c, h0), "plate": asdict(plate),
+            "expansion": spec.expansion, "domain_m": domain_m(c, h0, spec.full), "plate": asdict(plate),
+            "full": spec.full,
             "stl_triangles": {k: len(v) for k, v in surface.triangles.items()}, "n_cells": quality.get("cells", 0)}
     report = Mesh3DReport(str(out), list(WALLS), info, quality, layers, t1 - t0, t2 - t1, 0.5 * tail.span_m)
     save_text(out / "mesh.json", json.dumps(asdict(report), indent=2, default=float) + "\n")

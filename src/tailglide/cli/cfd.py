@@ -98,6 +98,9 @@ def run_command(
     plate_thickness: Optional[float] = PlateOpt,
     plate_edge: Optional[str] = EdgeOpt,
     resume: bool = ResumeOpt,
+    beta: Optional[str] = typer.Option(
+        None, "--beta", help="3-D: sideslip angles [deg], '4,-4': the full model (both plates), with side force, "
+        "rolling and yawing moments (OUT/lateral.csv, OUT/derivatives.csv)."),
 ) -> None:
     """Run one shape over a list of angles; write OUT/table.csv in the format `[aero] source = "table"` reads."""
     from tailglide.cfd.case import Numerics
@@ -110,11 +113,14 @@ def run_command(
     if window > max_iter:
         raise ScenarioError(f"--window = {window}: allowed: at most --max-iter ({max_iter})")
     rule = Convergence(window=window, tolerance=tolerance, min_iterations=min(200, max_iter), max_iterations=max_iter)
+    if beta is not None and dimension != 3:
+        raise ScenarioError("--beta: allowed only with --dimension 3 (sideslip needs the full 3-D model)")
     if check_dimension(dimension) == 3:
         if airfoil or reynolds is not None:
             raise ScenarioError("--single / --reynolds: allowed only with --dimension 2")
         run3d(scenario=scenario, angles=angles, out=out, level=level, procs=procs, speed=speed, altitude=altitude,
-              plate_thickness=plate_thickness, plate_edge=plate_edge, rule=rule, resume=resume)
+              plate_thickness=plate_thickness, plate_edge=plate_edge, rule=rule, resume=resume,
+              betas=None if beta is None else angle_list(beta, "--beta"))
         return
     mesh_level(level)
     sc, tail = _shape(scenario)

@@ -33,6 +33,16 @@ def check_angles(angles: list[float]) -> list[float]:
     return angles
 
 
+def check_betas(betas: list[float]) -> list[float]:
+    from tailglide.cfd.sideslip3d import BETA_RANGE_DEG
+
+    lo, hi = BETA_RANGE_DEG
+    for b in betas:
+        if not lo <= b <= hi:
+            raise ScenarioError(f"--beta: {b:g} deg: allowed for a steady 3-D RANS: {lo:g} to {hi:g} deg")
+    return betas
+
+
 def plate_for(tail, thickness_mm: float | None, edge: str | None, shape=None):
     """The side plate: ``--plate-thickness`` [mm] and ``--plate-edge`` where given, else the scenario's
     ``[shape] plate_thickness_m`` and ``plate_edge`` (``shape``, when there is one), else the default
@@ -82,8 +92,8 @@ class Progress:
 
 
 def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitude, plate_thickness, plate_edge,
-          rule, resume: bool) -> None:
-    """``tailglide cfd run --dimension 3``."""
+          rule, resume: bool, betas=None) -> None:
+    """``tailglide cfd run --dimension 3`` (``betas``: the full model in sideslip, :func:`sideslip3d`)."""
     from tailglide.cfd.case import Numerics
     from tailglide.cfd.polar3d import run_polar3d
     from tailglide.cli.cfd_common import _print_points, _require_tools, _shape
@@ -91,10 +101,19 @@ def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitud
 
     mesh_level(level, 3)
     check_angles(angles)
+    if betas is not None:
+        check_betas(betas)
     sc, tail = _shape(scenario)
     plate = plate_for(tail, plate_thickness, plate_edge, sc.shape)
     _require_tools()
     check_output_dir(out, "--out", probe_name="summary.json")
+    if betas is not None:
+        from tailglide.cli.cfd_sideslip import sideslip3d
+
+        return sideslip3d(out=out, tail=tail, angles=angles, betas=betas, level=level, procs=procs,
+                          speed=speed or sc.deployment.speed_m_s,
+                          altitude=altitude if altitude is not None else sc.deployment.altitude_m, plate=plate,
+                          rule=rule, resume=resume, on_poll=Progress(rule.max_iterations))
 
     def progress(i, n, r):
         typer.echo(f"[{i + 1}/{n}] alpha = {r.alpha_deg:g} deg: {r.status} after {r.iterations} iterations "
