@@ -98,3 +98,25 @@ def test_3d_case_through_the_dask_campaign(tmp_path):
     assert ds.sizes["sample"] == 1 and 0.1 < float(ds["CL"].values[0]) < 1.5
     mesh = next(tmp_path.glob("**/mesh/mesh.json"))
     assert '"level": "smoke"' in mesh.read_text()
+
+
+def test_full_model_in_sideslip_through_the_cli(tmp_path):
+    """The full model (both plates, no symmetry plane) at beta = +4 and -4 deg on the smoke level: a
+    loose tolerance lets 40 iterations count as converged, so that the lateral files are written.
+    Check: the mirror images carry opposite side forces and yawing moments (the duct is left-right
+    symmetric; the smoke mesh is not exactly, hence the 30 % band)."""
+    import csv
+
+    out = tmp_path / "ss"
+    result = CliRunner().invoke(app, ["cfd", "run", "--dimension", "3", "--level", "smoke", "--alpha", "0", "--beta",
+                                      "4,-4", "--max-iter", "40", "--window", "10", "--tol", "0.9", "--procs",
+                                      str(_procs()), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    mesh = json.loads((out / "mesh" / "mesh.json").read_text())
+    assert mesh["info"]["full"] and mesh["quality"]["ok"]
+    rows = {float(r["beta_deg"]): r for r in csv.DictReader((out / "lateral.csv").open())}
+    plus, minus = rows[4.0], rows[-4.0]
+    assert float(plus["CY"]) < 0 < float(minus["CY"])  # wind from the right pushes the duct left
+    assert float(plus["CY"]) == pytest.approx(-float(minus["CY"]), rel=0.3)
+    deriv = list(csv.DictReader((out / "derivatives.csv").open()))
+    assert len(deriv) == 1 and float(deriv[0]["CY_beta"]) < 0 and "lattice" in result.output

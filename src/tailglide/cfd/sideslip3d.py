@@ -82,21 +82,29 @@ def lateral_coefficients(case_dir: str | Path, walls, fs: Freestream, tail: Duct
     return out
 
 
-def derivatives(points: list[dict]) -> list[dict]:
+def derivatives(points: list[dict], mirror: bool = True) -> list[dict]:
     """Per alpha, ``CY_beta``, ``Cl_beta``, ``Cn_beta`` [1/rad] from the converged points: the central
-    difference of the largest +beta / -beta pair, else the slope between the two betas nearest 0."""
+    difference of the largest +beta / -beta pair, else the slope between the two betas nearest 0,
+    else (one beta only, ``mirror``) the central difference with its mirror image, C(-beta) = -C(beta)
+    of a left-right symmetric duct (``mirrored`` True in the row)."""
     out = []
     for alpha in sorted({p["alpha_deg"] for p in points}):
         pts = {p["beta_deg"]: p for p in points if p["alpha_deg"] == alpha and p["status"] == "converged"}
         pairs = [b for b in pts if b > 0 and -b in pts]
+        mirrored = False
         if pairs:
             b1, b0 = max(pairs), -max(pairs)
         elif len(pts) >= 2:
             b0, b1 = sorted(sorted(pts, key=abs)[:2])
+        elif len(pts) == 1 and next(iter(pts)) != 0.0 and mirror:
+            (b1,) = pts  # the mirror image: C_Y, C_l, C_n (-beta) = -C (beta) for a left-right symmetric duct
+            pts[-b1] = {c: -pts[b1][c] for c in ("CY", "Cl", "Cn")}
+            b0, b1 = sorted((b1, -b1))
+            mirrored = True
         else:
             continue
         d = math.radians(b1 - b0)
-        row = {"alpha_deg": alpha, "beta_low_deg": b0, "beta_high_deg": b1}
+        row = {"alpha_deg": alpha, "beta_low_deg": b0, "beta_high_deg": b1, "mirrored": mirrored}
         row.update({f"{c}_beta": (pts[b1][c] - pts[b0][c]) / d for c in ("CY", "Cl", "Cn")})
         out.append(row)
     return out
@@ -167,5 +175,5 @@ def _csv(rows: list[dict], columns) -> str:
 def write_outputs(out: Path, summary: dict) -> None:
     save_text(out / "lateral.csv", _csv(summary["points"], LATERAL_COLUMNS))
     save_text(out / "derivatives.csv", _csv(summary["derivatives"], ("alpha_deg", "beta_low_deg", "beta_high_deg",
-                                                                     "CY_beta", "Cl_beta", "Cn_beta")))
+                                                                     "mirrored", "CY_beta", "Cl_beta", "Cn_beta")))
     save_text(out / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
