@@ -17,7 +17,13 @@ Reads ``RUNS/study/<level>/summary.json`` (the mesh study of ``tailglide cfd mes
 * ``OUT/cfd3d_vs_builtin.png``: CL, CD, Cm against alpha of the 3-D RANS polars beside the
   built-in model (span_model 3d and 2d) and the shipped 2-D RANS polars, and prints the table;
 * ``OUT/data/cfd3d/polar_baseline_<level>_mirrored_table.csv`` and the baseline flown on it and
-  on the built-in model (range and height at T_b, printed).
+  on the built-in model (range and height at T_b, printed); the paper's optimum flown likewise on
+  its finest 3-D polar (no mirror: the staggered pair is not symmetric);
+* ``OUT/data/cfd3d/polar_<shape>_<level>_<alpha>deg_history.csv``: the force history of a point
+  that did not converge (so that what it did is on record);
+* ``OUT/data/cfd3d/sideslip_<shape>_<level>.csv`` and ``..._derivatives.csv`` from the full model
+  in sideslip (``RUNS/sideslip_<shape>_<level>/``, ``tailglide cfd run --dimension 3 --beta``),
+  the derivatives beside the vortex lattice's about the same point.
 """
 
 from __future__ import annotations
@@ -185,6 +191,116 @@ def fly_baseline(out: Path, found: dict) -> None:
               f"{a['height_at_crossing_m']:.1f} m at T_b = {a['crossing_time_s']:.3f} s (Cm_q {cmq:.4g} /rad)")
 
 
+def histories(runs: Path, out: Path) -> None:
+    """The coefficient history of every polar case that has one but no converged result."""
+    from tailglide.cfd.results import last_residuals, read_coefficients
+
+    for case in sorted(runs.glob("polar_*/alpha_*")):
+        result = case / "result.json"
+        if result.is_file() and json.loads(result.read_text()).get("status") == "converged":
+            continue
+        hist = read_coefficients(case, "coeffs_total")
+        if hist is None or not len(hist["iteration"]):
+            continue
+        alpha = float(case.name.removeprefix("alpha_"))
+        dest = out / "data" / "cfd3d" / f"{case.parent.name}_{alpha:g}deg_history.csv"
+        res = last_residuals(case / "log.simpleFoam")
+        lines = [f"# {case.parent.name}, alpha = {alpha:g} deg: not converged; force coefficients (whole tail on "
+                 "S = b c) per iteration",
+                 "# initial residuals at the last iteration: " + ", ".join(f"{k} {v:.3g}" for k, v in res.items()),
+                 "iteration,CL,CD,Cm"]
+        lines += [f"{int(i)},{cl:.6g},{cd:.6g},{cm:.6g}" for i, cl, cd, cm in
+                  zip(hist["iteration"], hist["Cl"], hist["Cd"], hist["CmPitch"])]
+        dest.write_text("\n".join(lines) + "\n")
+        last = slice(-1000, None)
+        print(f"wrote {dest}: {len(hist['iteration'])} iterations; last 1000: CL {hist['Cl'][last].mean():.4f} "
+              f"({hist['Cl'][last].min():.4f} to {hist['Cl'][last].max():.4f}), CD {hist['Cd'][last].mean():.4f} "
+              f"({hist['Cd'][last].min():.4f} to {hist['Cd'][last].max():.4f})")
+
+
+def fly_optimum(out: Path, found: dict) -> None:
+    """The paper's optimum (the baseline scenario with L1 = 0.389 c, L2 = -0.848 c) flown on its
+    finest 3-D RANS table (0..8 deg; a flight beyond is clamped, the largest |alpha| is printed)
+    and on the built-in model in 3-D and 2-D, the built-in 3-D model's pitch damping for the table."""
+    import tailglide
+    from tailglide.flight.setup import resolve_aero
+
+    name = next((f"optimum_{lvl}" for lvl in ("fine", "medium", "coarse") if f"optimum_{lvl}" in found), None)
+    if name is None:
+        print("no 3-D optimum polar: no flight")
+        return
+    table = out / "data" / "cfd3d" / f"polar_{name}_table.csv"
+    sc = tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml").replace(
+        shape={"l1_c": 0.389, "l2_c": -0.848})
+    cmq = resolve_aero(sc.replace(aero={"span_model": "3d"}))[0].cmq_per_rad
+    runs = {"3-D RANS table": sc.replace(aero={"source": "table", "table": str(table.resolve()), "cmq_per_rad": cmq}),
+            "built-in 3d": sc.replace(aero={"span_model": "3d"}), "built-in 2d": sc.replace(aero={"span_model": "2d"})}
+    for label, scenario in runs.items():
+        ds = tailglide.simulate(scenario)
+        a = ds.attrs
+        print(f"optimum ({name}) flown on {label}: range {a['range_at_crossing_m']:.1f} m, height "
+              f"{a['height_at_crossing_m']:.1f} m at T_b = {a['crossing_time_s']:.3f} s; alpha "
+              f"{float(np.degrees(ds['alpha'].min())):.2f} to {float(np.degrees(ds['alpha'].max())):.2f} deg")
+
+
+def sideslip(runs: Path, out: Path) -> None:
+    """Copy the full model's sideslip points and derivatives; the derivatives file gets the
+    vortex lattice's values about the same point beside the RANS ones."""
+    for d in sorted(runs.glob("sideslip_*")):
+        path = d / "summary.json"
+        if not path.is_file():
+            continue
+        summary = json.loads(path.read_text())
+        dest = out / "data" / "cfd3d"
+        shutil.copyfile(d / "lateral.csv", dest / f"{d.name}.csv")
+        lines = ["# sideslip derivatives [1/rad], body axes about the reference point, on S = b c and b: 3-D RANS "
+                 "(full model) and the vortex lattice (tailglide.aero.lateral) at the same alpha",
+                 "alpha_deg,beta_low_deg,beta_high_deg,mirrored,CY_beta,Cl_beta,Cn_beta,CY_beta_lattice,"
+                 "Cl_beta_lattice,Cn_beta_lattice"]
+        for r in summary["derivatives"]:
+            lat = summary["lattice"][f"{r['alpha_deg']:g}"]
+            lines.append(",".join([f"{r['alpha_deg']:g}", f"{r['beta_low_deg']:g}", f"{r['beta_high_deg']:g}",
+                                   str(r["mirrored"]).lower()] + [f"{v:.6g}" for v in (
+                                       r["CY_beta"], r["Cl_beta"], r["Cn_beta"], lat["CY_beta"], lat["Cl_beta"],
+                                       lat["Cn_beta"])]))
+        (dest / f"{d.name}_derivatives.csv").write_text("\n".join(lines) + "\n")
+        print(f"wrote {dest / f'{d.name}.csv'}, {dest / f'{d.name}_derivatives.csv'}")
+        for line in lines[2:]:
+            print(line)
+
+
+RUN_COLUMNS = ("run", "alpha_deg", "beta_deg", "status", "iterations", "cells", "checkMesh", "max_skewness",
+               "max_non_orthogonality_deg", "layer_coverage_upper_pct", "layer_coverage_lower_pct",
+               "layer_coverage_plate_pct", "y_plus_mean", "y_plus_max", "s_per_iteration", "solver_time_s",
+               "mesh_time_s")
+
+
+def runs_table(runs: Path, out: Path) -> None:
+    """``OUT/data/cfd3d/runs.csv``: every case of every 3-D polar and sideslip run with its mesh (cells,
+    checkMesh verdict and numbers, layer coverage), y+ (mean over the walls' faces, max), seconds per
+    iteration and solver wall time (both on the shared 2-core machine, under other jobs' load)."""
+    rows = []
+    for d in sorted([*runs.glob("polar_*"), *runs.glob("sideslip_*")]):
+        if not (d / "summary.json").is_file():
+            continue
+        summary = json.loads((d / "summary.json").read_text())
+        mesh = summary["mesh"]
+        q, layers = mesh["quality"], mesh["layers"]
+        for p in summary["points"]:
+            yp = p.get("y_plus") or {}
+            it = int(p["iterations"])
+            rows.append([d.name, f"{p['alpha_deg']:g}", f"{p.get('beta_deg', 0.0):g}", p["status"], it, q.get("cells"),
+                         "OK" if q.get("ok") else "failed", f"{q.get('max_skewness', float('nan')):.3g}",
+                         f"{q.get('max_non_orthogonality_deg', float('nan')):.3g}",
+                         *(f"{layers.get(w, {}).get('coverage_pct', float('nan')):.3g}" for w in ("upper", "lower", "plate")),
+                         f"{np.mean([v['mean'] for v in yp.values()]):.3g}" if yp else "",
+                         f"{max(v['max'] for v in yp.values()):.3g}" if yp else "",
+                         f"{p['wall_time_s'] / max(it, 1):.3g}", f"{p['wall_time_s']:.0f}", f"{mesh['mesh_time_s']:.0f}"])
+    dest = out / "data" / "cfd3d" / "runs.csv"
+    dest.write_text(",".join(RUN_COLUMNS) + "\n" + "".join(",".join(str(v) for v in r) + "\n" for r in rows))
+    print(f"wrote {dest} ({len(rows)} cases)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=Path, required=True, help="folder of run_study.sh (study/, polar_*/)")
@@ -194,6 +310,10 @@ def main() -> None:
     found = polars(args.runs, args.out)
     comparison(found, args.out)
     fly_baseline(args.out, found)
+    fly_optimum(args.out, found)
+    histories(args.runs, args.out)
+    sideslip(args.runs, args.out)
+    runs_table(args.runs, args.out)
 
 
 if __name__ == "__main__":
