@@ -253,16 +253,25 @@ def sideslip(runs: Path, out: Path) -> None:
         summary = json.loads(path.read_text())
         dest = out / "data" / "cfd3d"
         shutil.copyfile(d / "lateral.csv", dest / f"{d.name}.csv")
-        lines = ["# sideslip derivatives [1/rad], body axes about the reference point, on S = b c and b: 3-D RANS "
-                 "(full model) and the vortex lattice (tailglide.aero.lateral) at the same alpha",
-                 "alpha_deg,beta_low_deg,beta_high_deg,mirrored,CY_beta,Cl_beta,Cn_beta,CY_beta_lattice,"
-                 "Cl_beta_lattice,Cn_beta_lattice"]
+        import tailglide
+        from tailglide.cfd.sideslip3d import about_point
+        from tailglide.studies.stability import stability_report
+
+        tail = DuctedTail(**summary["geometry"]["tail"])
+        report = stability_report(tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml"), lateral=True)
+        lines = ["# sideslip derivatives [1/rad], body axes on S = b c and b: 3-D RANS (full model) and the vortex "
+                 "lattice (tailglide.aero.lateral) at the same alpha, about the reference point (x_m = z_m = 0) and "
+                 "about the cg of examples/paper_baseline.toml (the point tailglide stability --lateral uses)",
+                 "reference,x_m,z_m,alpha_deg,beta_low_deg,beta_high_deg,mirrored,CY_beta,Cl_beta,Cn_beta,"
+                 "CY_beta_lattice,Cl_beta_lattice,Cn_beta_lattice"]
         for r in summary["derivatives"]:
             lat = summary["lattice"][f"{r['alpha_deg']:g}"]
-            lines.append(",".join([f"{r['alpha_deg']:g}", f"{r['beta_low_deg']:g}", f"{r['beta_high_deg']:g}",
-                                   str(r["mirrored"]).lower()] + [f"{v:.6g}" for v in (
-                                       r["CY_beta"], r["Cl_beta"], r["Cn_beta"], lat["CY_beta"], lat["Cl_beta"],
-                                       lat["Cn_beta"])]))
+            for ref, point, rr, ll in (("origin", (0.0, 0.0), r, lat),
+                                       ("cg", report.cg_m, about_point(r, report.cg_m, tail), report.lateral)):
+                lines.append(",".join([ref, f"{point[0]:.6g}", f"{point[1]:.6g}", f"{r['alpha_deg']:g}",
+                                       f"{r['beta_low_deg']:g}", f"{r['beta_high_deg']:g}", str(r["mirrored"]).lower()]
+                                      + [f"{v:.6g}" for v in (rr["CY_beta"], rr["Cl_beta"], rr["Cn_beta"],
+                                                              ll["CY_beta"], ll["Cl_beta"], ll["Cn_beta"])]))
         (dest / f"{d.name}_derivatives.csv").write_text("\n".join(lines) + "\n")
         print(f"wrote {dest / f'{d.name}.csv'}, {dest / f'{d.name}_derivatives.csv'}")
         for line in lines[2:]:

@@ -143,3 +143,19 @@ def test_beta_is_checked_before_writing(tmp_path, extra, words):
     assert result.exit_code == 2, result.output
     assert words in result.output and result.output.count("error:") == 1
     assert not out.exists()
+
+
+@pytest.mark.parametrize("alpha_deg", [0.0, 6.0])
+def test_moving_the_derivatives_to_the_cg_matches_the_lattice_there(alpha_deg):
+    """The lattice solved about another point (its own moment sums) against the origin's
+    derivatives moved there by about_point (M_P = M_O - P x F)."""
+    from tailglide.aero.lateral import duct_lateral_derivatives
+    from tailglide.cfd.sideslip3d import about_point
+
+    tail = DuctedTail()
+    cg = (-0.0328, 0.015)
+    at_origin = duct_lateral_derivatives(tail, (0.0, 0.0), math.radians(alpha_deg))
+    at_cg = duct_lateral_derivatives(tail, cg, math.radians(alpha_deg))
+    moved = about_point({k: at_origin[k] for k in ("CY_beta", "Cl_beta", "Cn_beta")}, cg, tail)
+    for key in ("CY_beta", "Cl_beta", "Cn_beta"):
+        assert moved[key] == pytest.approx(at_cg[key], abs=1e-6 + 1e-6 * abs(at_cg[key]))

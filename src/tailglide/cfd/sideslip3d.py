@@ -110,6 +110,16 @@ def derivatives(points: list[dict], mirror: bool = True) -> list[dict]:
     return out
 
 
+def about_point(row: dict, point_m, tail: DuctedTail) -> dict:
+    """The beta derivatives of ``row`` (about the origin) moved to ``point_m`` (x, z in the tail
+    frame) [1/rad]: M_P = M_O - P x F with dF/dbeta along y alone (C_X and C_Z are even in beta for a
+    left-right symmetric duct), so C_l_beta(P) = C_l_beta - z_P C_Y_beta / b and
+    C_n_beta(P) = C_n_beta + x_P C_Y_beta / b (body axes: x and z flipped against the tail frame)."""
+    x, z = float(point_m[0]), float(point_m[1])
+    return {**row, "CY_beta": row["CY_beta"], "Cl_beta": row["Cl_beta"] - z * row["CY_beta"] / tail.span_m,
+            "Cn_beta": row["Cn_beta"] + x * row["CY_beta"] / tail.span_m}
+
+
 def lattice_derivatives(tail: DuctedTail, alpha_deg: float) -> dict[str, float]:
     """The vortex lattice's (:mod:`tailglide.aero.lateral`) derivatives about the CFD's reference
     point (the origin), at ``alpha_deg`` above zero lift (the NACA 00xx pair's geometric alpha)."""
