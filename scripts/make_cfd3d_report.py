@@ -301,10 +301,12 @@ def runs_table(runs: Path, out: Path) -> None:
             rows.append([d.name, f"{p['alpha_deg']:g}", f"{p.get('beta_deg', 0.0):g}", p["status"], it, q.get("cells"),
                          "OK" if q.get("ok") else "failed", f"{q.get('max_skewness', float('nan')):.3g}",
                          f"{q.get('max_non_orthogonality_deg', float('nan')):.3g}",
-                         *(f"{layers.get(w, {}).get('coverage_pct', float('nan')):.3g}" for w in ("upper", "lower", "plate")),
+                         *(f"{layers.get(w, {}).get('coverage_pct', float('nan')):.3g}"
+                           for w in ("upper", "lower", "plate")),
                          f"{np.mean([v['mean'] for v in yp.values()]):.3g}" if yp else "",
                          f"{max(v['max'] for v in yp.values()):.3g}" if yp else "",
-                         f"{p['wall_time_s'] / max(it, 1):.3g}", f"{p['wall_time_s']:.0f}", f"{mesh['mesh_time_s']:.0f}"])
+                         f"{p['wall_time_s'] / max(it, 1):.3g}", f"{p['wall_time_s']:.0f}",
+                         f"{mesh['mesh_time_s']:.0f}"])
     dest = out / "data" / "cfd3d" / "runs.csv"
     dest.write_text(",".join(RUN_COLUMNS) + "\n" + "".join(",".join(str(v) for v in r) + "\n" for r in rows))
     print(f"wrote {dest} ({len(rows)} cases)")
