@@ -159,3 +159,13 @@ def test_moving_the_derivatives_to_the_cg_matches_the_lattice_there(alpha_deg):
     moved = about_point({k: at_origin[k] for k in ("CY_beta", "Cl_beta", "Cn_beta")}, cg, tail)
     for key in ("CY_beta", "Cl_beta", "Cn_beta"):
         assert moved[key] == pytest.approx(at_cg[key], abs=1e-6 + 1e-6 * abs(at_cg[key]))
+
+
+def test_progress_measures_this_runs_iterations():
+    """A resumed case at iteration 1600 whose run has taken 30 s for its first 60 iterations: 0.5 s
+    per iteration, not 30 s over 1600 (the estimate the history's first iteration would give)."""
+    from tailglide.cli.cfd3d import Progress
+
+    p = Progress(2000)
+    assert p.seconds_per_iteration(12.0, 1540, 2.0) == pytest.approx(2.0 / 1540)  # first poll: no rate yet
+    assert p.seconds_per_iteration(12.0, 1600, 32.0) == pytest.approx(0.5)

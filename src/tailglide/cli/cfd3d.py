@@ -71,19 +71,28 @@ class Progress:
 
     def __init__(self, max_iterations: int, every_s: float = 10.0) -> None:
         self.max_iterations, self.every_s, self.last = max_iterations, every_s, 0.0
+        self.first: dict = {}  # per angle: (iteration, elapsed_s) at the first poll of this run
+
+    def seconds_per_iteration(self, alpha, iteration: float, elapsed_s: float) -> float:
+        """Measured in this run (a resumed case's history starts runs earlier, so counting its
+        iterations against this run's time would understate the cost)."""
+        i0, e0 = self.first.setdefault(alpha, (iteration, elapsed_s))
+        if iteration > i0:
+            return (elapsed_s - e0) / (iteration - i0)
+        return elapsed_s / max(iteration, 1)
 
     def __call__(self, alpha, iteration, hist, verdict, elapsed_s) -> None:
+        if iteration <= 0:
+            return
+        per_it = self.seconds_per_iteration(alpha, iteration, elapsed_s)
         now = time.monotonic()
-        if now - self.last < self.every_s or iteration <= 0:
+        if now - self.last < self.every_s:
             return
         self.last = now
         from tailglide.cfd.results import last_residuals
 
         case = Path(hist.get("case_dir", "")) if isinstance(hist, dict) else None
         res = last_residuals(case / "log.simpleFoam") if case else {}
-        first = float(hist["iteration"][0]) if len(hist["iteration"]) else 0.0
-        done = max(iteration - first + 1, 1)
-        per_it = elapsed_s / done
         left = (self.max_iterations - iteration) * per_it
         shown = ", ".join(f"{k} {v:.1e}" for k, v in res.items() if k in ("Ux", "Uz", "p", "k", "omega"))
         typer.echo(f"alpha = {alpha:g} deg: iteration {iteration}, CL {hist['Cl'][-1]:.4f}, CD {hist['Cd'][-1]:.5f}"
