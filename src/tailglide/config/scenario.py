@@ -41,8 +41,8 @@ class Shape(BaseModel):
     """L2: horizontal distance between the trailing edges, positive when the upper one is ahead
     [chords], -5 to 5, at most 10 m (|L2| c)."""
     plate_thickness_m: Annotated[float, Field(gt=0, le=0.5)] | None = None
-    """Thickness of each side plate [m] in the 3-D CFD (``tailglide cfd ... --dimension 3``): > 0 and
-    below both the sections' smallest clearance and half the span; default (unset) 0.025 c. The
+    """Thickness of each side plate [m] in the 3-D CFD (``tailglide cfd ... --dimension 3``), > 0 to 0.5
+    and below both the sections' smallest clearance and half the span; unset: 0.025 chords. The
     built-in model and the 2-D CFD take the plates as infinitely thin end plates."""
     plate_edge: Literal["round", "square"] | None = None
     """Rim of the side plates in the 3-D CFD: "round" (the default when unset: fillets of 0.45 times
