@@ -54,7 +54,8 @@ def test_plate_keys_survive_the_dump(tmp_path):
     save_scenario(sc, tmp_path / "s.toml")
     assert load_scenario(tmp_path / "s.toml").shape == sc.shape
     save_scenario(scenario_from_dict({}), tmp_path / "d.toml")
-    assert "plate" not in (tmp_path / "d.toml").read_text()  # unset keys are not written
+    text = (tmp_path / "d.toml").read_text()
+    assert "plate_thickness_m" not in text and 'plate_edge = "round"' in text  # unset thickness: not written
 
 
 def test_cli_refuses_a_scenario_plate_thicker_than_the_gap(tmp_path):

@@ -55,7 +55,7 @@ def plate_for(tail, thickness_mm: float | None, edge: str | None, shape=None):
     else:
         thickness_m = None if shape is None else shape.plate_thickness_m
     if edge is None:
-        edge = (None if shape is None else shape.plate_edge) or "round"
+        edge = "round" if shape is None else shape.plate_edge
     try:
         plate = default_plate(tail, thickness_m, edge)
         check_plate(tail, plate)

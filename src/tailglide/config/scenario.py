@@ -44,9 +44,9 @@ class Shape(BaseModel):
     """Thickness of each side plate [m] in the 3-D CFD (``tailglide cfd ... --dimension 3``), > 0 to 0.5
     and below both the sections' smallest clearance and half the span; unset: 0.025 chords. The
     built-in model and the 2-D CFD take the plates as infinitely thin end plates."""
-    plate_edge: Literal["round", "square"] | None = None
-    """Rim of the side plates in the 3-D CFD: "round" (the default when unset: fillets of 0.45 times
-    the thickness) or "square"."""
+    plate_edge: Literal["round", "square"] = "round"
+    """Rim of the side plates in the 3-D CFD: "round" (fillets of 0.45 times the thickness) or
+    "square"."""
 
     @model_validator(mode="after")
     def _sections_valid(self) -> "Shape":
