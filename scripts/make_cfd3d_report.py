@@ -253,8 +253,11 @@ def sideslip(runs: Path, out: Path) -> None:
         summary = json.loads(path.read_text())
         dest = out / "data" / "cfd3d"
         shutil.copyfile(d / "lateral.csv", dest / f"{d.name}.csv")
+        import math
+
         import tailglide
-        from tailglide.cfd.sideslip3d import about_point
+        from tailglide.aero.lateral import duct_lateral_derivatives
+        from tailglide.cfd.sideslip3d import about_point, derivatives
         from tailglide.studies.stability import stability_report
 
         tail = DuctedTail(**summary["geometry"]["tail"])
@@ -264,10 +267,11 @@ def sideslip(runs: Path, out: Path) -> None:
                  "about the cg of examples/paper_baseline.toml (the point tailglide stability --lateral uses)",
                  "reference,x_m,z_m,alpha_deg,beta_low_deg,beta_high_deg,mirrored,CY_beta,Cl_beta,Cn_beta,"
                  "CY_beta_lattice,Cl_beta_lattice,Cn_beta_lattice"]
-        for r in summary["derivatives"]:
+        for r in derivatives(summary["points"]):  # the current rule (mirror image when one beta only)
             lat = summary["lattice"][f"{r['alpha_deg']:g}"]
+            at_cg = duct_lateral_derivatives(tail, report.cg_m, math.radians(r["alpha_deg"]))
             for ref, point, rr, ll in (("origin", (0.0, 0.0), r, lat),
-                                       ("cg", report.cg_m, about_point(r, report.cg_m, tail), report.lateral)):
+                                       ("cg", report.cg_m, about_point(r, report.cg_m, tail), at_cg)):
                 lines.append(",".join([ref, f"{point[0]:.6g}", f"{point[1]:.6g}", f"{r['alpha_deg']:g}",
                                        f"{r['beta_low_deg']:g}", f"{r['beta_high_deg']:g}", str(r["mirrored"]).lower()]
                                       + [f"{v:.6g}" for v in (rr["CY_beta"], rr["Cl_beta"], rr["Cn_beta"],
