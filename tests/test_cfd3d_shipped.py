@@ -25,7 +25,7 @@ def _rows(name: str) -> list[dict]:
 
 def test_optimum_medium_polar_rows():
     rows = {float(r["alpha_deg"]): r for r in _rows("polar_optimum_medium.csv")}
-    for alpha in (0.0, 4.0, 8.0):
+    for alpha in (-8.0, -4.0, 0.0, 4.0, 8.0):
         r = rows[alpha]
         assert r["status"] == "converged"
         cells = " | ".join(f"{float(r[k]):.4f}" for k in ("CL", "CD", "Cm"))
@@ -76,7 +76,7 @@ def test_sideslip_derivatives_beside_the_lattice(run):
         lattice = duct_lateral_derivatives(DuctedTail(), (float(r["x_m"]), float(r["z_m"])),
                                            math.radians(float(r["alpha_deg"])))
         for key in ("CY_beta", "Cl_beta", "Cn_beta"):
-            assert float(r[f"{key}_lattice"]) == pytest.approx(lattice[key], abs=2e-6)
+            assert float(r[f"{key}_lattice"]) == pytest.approx(lattice[key], rel=1e-5, abs=1e-6)  # 6 digits
             lat = lattice[key]
             cells.setdefault(key, []).extend([float(r[key]), 0.0 if abs(lat) < 5e-4 else lat])
     alpha = float(rows["origin"]["alpha_deg"])
