@@ -63,8 +63,10 @@ ProcsOpt = typer.Option(2, "--procs", "-n", help="MPI ranks (1 = serial).")
 PLATE_MM = Number(0.0, 1000.0, "mm", low_open=True)
 DimOpt = typer.Option(2, "--dimension", "-d", help="2: sections in 2-D flow; 3: the duct with side plates "
                       "(half model, snappyHexMesh; levels smoke, coarse, medium, fine).")
-PlateOpt = typer.Option(None, "--plate-thickness", help="3-D: side-plate thickness [mm]; default 0.025 c (5 mm).")
-EdgeOpt = typer.Option("round", "--plate-edge", help="3-D: side-plate rim, round or square.")
+PlateOpt = typer.Option(None, "--plate-thickness", help="3-D: side-plate thickness [mm]; default the scenario's "
+                        "shape.plate_thickness_m, else 0.025 c (5 mm).")
+EdgeOpt = typer.Option(None, "--plate-edge", help="3-D: side-plate rim, round or square; default the scenario's "
+                       "shape.plate_edge, else round.")
 ResumeOpt = typer.Option(False, "--resume", help="3-D: keep finished cases and go on from where a run stopped.")
 
 
@@ -94,8 +96,11 @@ def run_command(
     window: int = typer.Option(100, "--window", help="Convergence window [iterations]."),
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
     resume: bool = ResumeOpt,
+    beta: Optional[str] = typer.Option(
+        None, "--beta", help="3-D: sideslip angles [deg], '4,-4': the full model (both plates), with side force, "
+        "rolling and yawing moments (OUT/lateral.csv, OUT/derivatives.csv)."),
 ) -> None:
     """Run one shape over a list of angles; write OUT/table.csv in the format `[aero] source = "table"` reads."""
     from tailglide.cfd.case import Numerics
@@ -108,11 +113,14 @@ def run_command(
     if window > max_iter:
         raise ScenarioError(f"--window = {window}: allowed: at most --max-iter ({max_iter})")
     rule = Convergence(window=window, tolerance=tolerance, min_iterations=min(200, max_iter), max_iterations=max_iter)
+    if beta is not None and dimension != 3:
+        raise ScenarioError("--beta: allowed only with --dimension 3 (sideslip needs the full 3-D model)")
     if check_dimension(dimension) == 3:
         if airfoil or reynolds is not None:
             raise ScenarioError("--single / --reynolds: allowed only with --dimension 2")
         run3d(scenario=scenario, angles=angles, out=out, level=level, procs=procs, speed=speed, altitude=altitude,
-              plate_thickness=plate_thickness, plate_edge=plate_edge, rule=rule, resume=resume)
+              plate_thickness=plate_thickness, plate_edge=plate_edge, rule=rule, resume=resume,
+              betas=None if beta is None else angle_list(beta, "--beta"))
         return
     mesh_level(level)
     sc, tail = _shape(scenario)
@@ -150,7 +158,7 @@ def mesh_command(
     y_plus: Optional[float] = typer.Option(None, "--y-plus", help="Target y+ of the first cell (2-D 1, 3-D 50)."),
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
 ) -> None:
     """Mesh the shape (gmsh -> OUT/constant/polyMesh) and report checkMesh's verdict (when OpenFOAM is there)."""
     from tailglide.cfd.case import Freestream
@@ -188,7 +196,7 @@ def mesh_study_command(
     procs: int = ProcsOpt,
     dimension: int = DimOpt,
     plate_thickness: Optional[float] = PlateOpt,
-    plate_edge: str = EdgeOpt,
+    plate_edge: Optional[str] = EdgeOpt,
     resume: bool = ResumeOpt,
     levels: str = typer.Option("coarse,medium,fine", "--levels", help="3-D: the levels to run, in this order."),
     max_iter: int = typer.Option(3000, "--max-iter", help="3-D: iteration limit per level."),

@@ -33,17 +33,35 @@ def check_angles(angles: list[float]) -> list[float]:
     return angles
 
 
-def plate_for(tail, thickness_mm: float | None, edge: str):
-    """The side plate of ``--plate-thickness`` [mm] and ``--plate-edge``, checked against the tail."""
-    from tailglide.cfd.geometry3d import default_plate
+def check_betas(betas: list[float]) -> list[float]:
+    from tailglide.cfd.sideslip3d import BETA_RANGE_DEG
 
+    lo, hi = BETA_RANGE_DEG
+    for b in betas:
+        if not lo <= b <= hi:
+            raise ScenarioError(f"--beta: {b:g} deg: allowed for a steady 3-D RANS: {lo:g} to {hi:g} deg")
+    return betas
+
+
+def plate_for(tail, thickness_mm: float | None, edge: str | None, shape=None):
+    """The side plate: ``--plate-thickness`` [mm] and ``--plate-edge`` where given, else the scenario's
+    ``[shape] plate_thickness_m`` and ``plate_edge`` (``shape``, when there is one), else the default
+    (0.025 c, round); checked against the tail, the error naming where the bad value came from."""
+    from tailglide.cfd.geometry3d import check_plate, default_plate
+
+    from_cli = thickness_mm is not None or edge is not None
+    if thickness_mm is not None:
+        thickness_m = thickness_mm * 1e-3
+    else:
+        thickness_m = None if shape is None else shape.plate_thickness_m
+    if edge is None:
+        edge = "round" if shape is None else shape.plate_edge
     try:
-        plate = default_plate(tail, None if thickness_mm is None else thickness_mm * 1e-3, edge)
-        from tailglide.cfd.geometry3d import check_plate
-
+        plate = default_plate(tail, thickness_m, edge)
         check_plate(tail, plate)
     except ValueError as exc:
-        raise ScenarioError(f"--plate-thickness / --plate-edge: {exc}") from None
+        where = "--plate-thickness / --plate-edge" if from_cli else "[shape] plate_thickness_m / plate_edge"
+        raise ScenarioError(f"{where}: {exc}") from None
     return plate
 
 
@@ -53,19 +71,28 @@ class Progress:
 
     def __init__(self, max_iterations: int, every_s: float = 10.0) -> None:
         self.max_iterations, self.every_s, self.last = max_iterations, every_s, 0.0
+        self.first: dict = {}  # per angle: (iteration, elapsed_s) at the first poll of this run
+
+    def seconds_per_iteration(self, alpha, iteration: float, elapsed_s: float) -> float:
+        """Measured in this run (a resumed case's history starts runs earlier, so counting its
+        iterations against this run's time would understate the cost)."""
+        i0, e0 = self.first.setdefault(alpha, (iteration, elapsed_s))
+        if iteration > i0:
+            return (elapsed_s - e0) / (iteration - i0)
+        return elapsed_s / max(iteration, 1)
 
     def __call__(self, alpha, iteration, hist, verdict, elapsed_s) -> None:
+        if iteration <= 0:
+            return
+        per_it = self.seconds_per_iteration(alpha, iteration, elapsed_s)
         now = time.monotonic()
-        if now - self.last < self.every_s or iteration <= 0:
+        if now - self.last < self.every_s:
             return
         self.last = now
         from tailglide.cfd.results import last_residuals
 
         case = Path(hist.get("case_dir", "")) if isinstance(hist, dict) else None
         res = last_residuals(case / "log.simpleFoam") if case else {}
-        first = float(hist["iteration"][0]) if len(hist["iteration"]) else 0.0
-        done = max(iteration - first + 1, 1)
-        per_it = elapsed_s / done
         left = (self.max_iterations - iteration) * per_it
         shown = ", ".join(f"{k} {v:.1e}" for k, v in res.items() if k in ("Ux", "Uz", "p", "k", "omega"))
         typer.echo(f"alpha = {alpha:g} deg: iteration {iteration}, CL {hist['Cl'][-1]:.4f}, CD {hist['Cd'][-1]:.5f}"
@@ -74,8 +101,8 @@ class Progress:
 
 
 def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitude, plate_thickness, plate_edge,
-          rule, resume: bool) -> None:
-    """``tailglide cfd run --dimension 3``."""
+          rule, resume: bool, betas=None) -> None:
+    """``tailglide cfd run --dimension 3`` (``betas``: the full model in sideslip, :func:`sideslip3d`)."""
     from tailglide.cfd.case import Numerics
     from tailglide.cfd.polar3d import run_polar3d
     from tailglide.cli.cfd_common import _print_points, _require_tools, _shape
@@ -83,10 +110,19 @@ def run3d(*, scenario, angles, out: Path, level: str, procs: int, speed, altitud
 
     mesh_level(level, 3)
     check_angles(angles)
+    if betas is not None:
+        check_betas(betas)
     sc, tail = _shape(scenario)
-    plate = plate_for(tail, plate_thickness, plate_edge)
+    plate = plate_for(tail, plate_thickness, plate_edge, sc.shape)
     _require_tools()
     check_output_dir(out, "--out", probe_name="summary.json")
+    if betas is not None:
+        from tailglide.cli.cfd_sideslip import sideslip3d
+
+        return sideslip3d(out=out, tail=tail, angles=angles, betas=betas, level=level, procs=procs,
+                          speed=speed or sc.deployment.speed_m_s,
+                          altitude=altitude if altitude is not None else sc.deployment.altitude_m, plate=plate,
+                          rule=rule, resume=resume, on_poll=Progress(rule.max_iterations))
 
     def progress(i, n, r):
         typer.echo(f"[{i + 1}/{n}] alpha = {r.alpha_deg:g} deg: {r.status} after {r.iterations} iterations "
@@ -118,7 +154,7 @@ def mesh3d(*, scenario, out: Path, level: str, speed, altitude, y_plus: float, p
 
     mesh_level(level, 3)
     sc, tail = _shape(scenario)
-    plate = plate_for(tail, plate_thickness, plate_edge)
+    plate = plate_for(tail, plate_thickness, plate_edge, sc.shape)
     _require_tools()
     check_output_dir(out, "--out", probe_name="mesh.json")
     fs = Freestream.from_flight(speed or sc.deployment.speed_m_s,
