@@ -18,7 +18,8 @@ Printed, all measured in this run:
   that is already running (what ``--scheduler ADDRESS`` gives);
   each the best of ``--repeat`` runs, the variants interleaved so that load from other processes
   on the machine falls on all of them alike;
-* the integrator alone on the same flights (one batch per chunk, nothing else);
+* the integrator alone on the same flights (one batch per chunk, nothing else), with the block kernel
+  (now) and the one-sample reference kernel (before), and their ratio;
 * the same campaign flown one trajectory at a time with SciPy ``solve_ivp`` (RK45, rtol 1e-6;
   timed on a subset and scaled by N; no process noise, which the reference solver does not take).
 
@@ -79,7 +80,7 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as d:
             return timed(lambda: run_campaign(scenario, n, out_dir=d, **kw))
 
-    def integrator_alone(n):
+    def integrator_alone(n, kernel="block"):
         chunk = args.chunk_size or auto_chunk_size(n, DEFAULT_WORKERS, t_end, DEFAULT_OUTPUT_INTERVAL_S)
 
         def run():
@@ -87,7 +88,7 @@ def main() -> None:
                 dev = sample_deviations(scenario.deviations, a, min(a + chunk, n))
                 y0 = np.repeat(setup.initial_state[None], dev.stop - dev.start, axis=0)
                 integrate_batch(setup.model, y0, t_end_s=t_end, dt_s=dt, output_interval_s=0.2, factors=dev.factors,
-                                noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys)
+                                noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys, kernel=kernel)
         return timed(run)
 
     n_ref = 10
@@ -118,8 +119,11 @@ def main() -> None:
         for n in sizes:
             print(f"\n{n:,} samples ({n * n_steps / 1e6:.0f} M sample-steps), best of {args.repeat}, "
                   "variants interleaved")
-            r = results[n] = {"alone": min(integrator_alone(n) for _ in range(args.repeat))}
+            r = results[n] = {"alone": min(integrator_alone(n) for _ in range(args.repeat)),
+                              "reference": min(integrator_alone(n, "reference") for _ in range(args.repeat))}
             print(f"  integrator alone (no verdicts, no files)       {rate(n, r['alone'])}")
+            print(f"  the same, reference kernel (before the blocks) {rate(n, r['reference'])}   block kernel "
+                  f"{r['reference'] / r['alone']:.2f}x faster")
             for _ in range(args.repeat):  # interleaved: load from other processes hits every variant alike
                 for key, (_, kw) in variants.items():
                     r[key] = min(r.get(key, math.inf), campaign(n, **kw))

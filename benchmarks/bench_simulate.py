@@ -9,6 +9,8 @@ Prints, for the paper's baseline (built-in aerodynamics, 10 s):
   right-hand side calling the same dynamics), as trajectories per second; and on the calling
   thread (now: a batch smaller than the thread pool) against the thread pool (before), 20 calls
   each, best, median and worst;
+* a batch of N, the block kernel against the one-sample reference kernel it replaced, with +-2 % CL/CD
+  scaling and with every deviation on (process noise and the density deviate too);
 * a batch of N with +-2 % CL/CD scaling: against the same campaign flown one trajectory at a time
   with solve_ivp (timed on a subset and scaled by N; the per-trajectory cost is flat), as
   trajectories per second and sample-steps per second;
@@ -29,6 +31,13 @@ import time
 import numpy as np
 
 from timing import best_of
+
+
+def cpu_time(fn) -> float:
+    """CPU time of one call of ``fn`` [s] (all threads of this process)."""
+    t0 = time.process_time()
+    fn()
+    return time.process_time() - t0
 
 
 def main() -> None:
@@ -80,6 +89,30 @@ def main() -> None:
     factors[:, 1] = 1.0 + 0.02 * rng.standard_normal(n)
     states = np.repeat(y0[None], n, axis=0)
     t_batch = best_of(lambda: integrate_batch(setup.model, states, factors=factors, **kw), 3)
+    t_old = best_of(lambda: integrate_batch(setup.model, states, factors=factors, kernel="reference", **kw), 3)
+    keys = rng.integers(0, 2**63, n).astype(np.uint64)
+    noisy = dict(kw, factors=factors, noise_sigma_m_s_sqrt_s=(0.1, 0.1), noise_keys=keys)
+    factors[:, 3] = rng.standard_normal(n)  # and the density deviate: every deviation on
+    t_new_all = best_of(lambda: integrate_batch(setup.model, states, **noisy), 3)
+    t_old_all = best_of(lambda: integrate_batch(setup.model, states, kernel="reference", **noisy), 3)
+    print(f"batch of {n:,}, block kernel (now) / reference kernel (before), side by side:")
+    for label, new, old in (("CL/CD factors     ", t_batch, t_old), ("every deviation on", t_new_all, t_old_all)):
+        print(f"  {label} {n * n_steps / new / 1e6:6.1f} / {n * n_steps / old / 1e6:6.1f} M sample-steps/s   "
+              f"ratio {old / new:5.2f}x   (target >= 3x)")
+    # the same on one thread, in CPU time: what a loaded machine distorts least
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        cpu = {k: min(cpu_time(lambda k=k: integrate_batch(setup.model, states, kernel=k, **noisy)) for _ in range(3))
+               for k in ("block", "reference")}
+    finally:
+        numba.set_num_threads(threads)
+    print(f"  every deviation on, one thread, CPU time: {n * n_steps / cpu['block'] / 1e6:6.1f} / "
+          f"{n * n_steps / cpu['reference'] / 1e6:6.1f} M sample-steps/s   "
+          f"ratio {cpu['reference'] / cpu['block']:5.2f}x")
+    factors[:, 3] = 0.0
     n_ref = 10
     t0 = time.perf_counter()
     for i in range(n_ref):

@@ -1,7 +1,8 @@
 """Small batches run on the calling thread (:func:`tailglide.flight.integrate.integrate_batch`):
 a batch smaller than Numba's thread pool uses the serial compiled kernel, which is the same code
-as the parallel one (one function per sample), so results are bit-identical either way, with every
-deviation on, process noise included."""
+as the parallel one (one function per block of samples, and a sample's arithmetic does not depend on
+its block or lane), so results are bit-identical either way, with every deviation on, process noise
+included."""
 
 from __future__ import annotations
 
@@ -24,11 +25,12 @@ def campaign():
     return setup, dev
 
 
-def _fly(setup, dev, rows):
+def _fly(setup, dev, rows, kernel="block"):
     y0 = np.repeat(setup.initial_state[None], len(rows), axis=0)
     return integrate.integrate_batch(setup.model, y0, t_end_s=setup.scenario.t_end_s, dt_s=setup.dt_s,
                                      output_interval_s=0.05, factors=dev.factors[rows],
-                                     noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys[rows])
+                                     noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys[rows],
+                                     kernel=kernel)
 
 
 def test_one_flight_equals_its_row_in_a_parallel_batch(campaign):
@@ -42,7 +44,8 @@ def test_one_flight_equals_its_row_in_a_parallel_batch(campaign):
         assert one.alpha_max_rad[0] == batch.alpha_max_rad[i]
 
 
-def test_batches_smaller_than_the_pool_never_wake_it(campaign, monkeypatch):
+@pytest.mark.parametrize("kernel", ["auto", "block", "reference"])
+def test_batches_smaller_than_the_pool_never_wake_it(campaign, monkeypatch, kernel):
     setup, dev = campaign
     if numba.get_num_threads() < 2:
         pytest.skip("one Numba thread: every batch is smaller than nothing")
@@ -51,6 +54,7 @@ def test_batches_smaller_than_the_pool_never_wake_it(campaign, monkeypatch):
         raise AssertionError("the parallel kernel was called for a batch smaller than the thread pool")
 
     monkeypatch.setattr(integrate, "_integrate", refuse)
-    _fly(setup, dev, np.arange(numba.get_num_threads() - 1))
+    monkeypatch.setattr(integrate.block, "integrate_blocks", refuse)
+    _fly(setup, dev, np.arange(numba.get_num_threads() - 1), kernel)
     with pytest.raises(AssertionError, match="parallel kernel"):
-        _fly(setup, dev, np.arange(numba.get_num_threads()))
+        _fly(setup, dev, np.arange(numba.get_num_threads()), kernel)

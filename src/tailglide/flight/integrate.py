@@ -1,5 +1,10 @@
 """Fixed-step RK4 over a batch of flights, compiled and parallel over samples.
 
+:func:`integrate_batch` runs the block kernel of :mod:`tailglide.flight.block` (samples in blocks,
+SIMD lanes) for batches in calm air, and the kernel of this module, one sample at a time, for single
+flights and in wind; the latter is also the former's reference (``kernel=``). Both follow the rules
+below and agree to ~1e-13 relative.
+
 Each flight is integrated with the classical fourth-order Runge–Kutta method at a fixed step. The
 state is reported on a separate uniform output grid by cubic Hermite interpolation between steps
 (the derivative at each step end is the next step's first stage, so this costs nothing), and the
@@ -40,52 +45,22 @@ import numpy as np
 from numba import njit, prange
 
 from tailglide import numba_cache  # noqa: F401  (registers the cache key over every kernel file)
+from tailglide.flight import block
 from tailglide.flight.budget import check_batch
 from tailglide.flight.dynamics import P_G, P_INV_IY, P_INV_MASS, FlightModel, derivatives_air
+from tailglide.flight.rk4 import (  # noqa: F401  (STATE_NAMES and the statuses: re-exported)
+    DIVERGENCE_ENERGY_RATIO,
+    STATE_NAMES,
+    STATUS_DIVERGED,
+    STATUS_FLYING,
+    STATUS_GROUND,
+    _diverged,
+    _hermite,
+    _rotate,
+)
 from tailglide.wind import dryden
 from tailglide.wind.field import W_GUST, W_PROFILE, W_TURB, WindField, wind_vector
 from tailglide.wind.streams import normal_pair, stream_key
-
-STATUS_FLYING, STATUS_GROUND, STATUS_DIVERGED = 0, 1, 2
-#: A flight whose kinetic energy exceeds this multiple of its release energy has diverged.
-DIVERGENCE_ENERGY_RATIO = 100.0
-STATE_NAMES = ("u", "w", "q", "theta", "x", "h")
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _hermite(y0, f0, y1, f1, dt, s):
-    """Cubic Hermite value at fraction ``s`` of a step from (y0, f0) to (y1, f1)."""
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2 * s3 - 3 * s2 + 1
-    h10 = s3 - 2 * s2 + s
-    h01 = -2 * s3 + 3 * s2
-    h11 = s3 - s2
-    return h00 * y0 + h10 * dt * f0 + h01 * y1 + h11 * dt * f1
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _rotate(st, ct, d):
-    """sin and cos of (theta + d) from those of theta. For the small stage increments of a step
-    (|d| < 0.1 rad) a Taylor series to d^9 is exact to double precision and replaces two library
-    calls; larger increments use them."""
-    if abs(d) < 0.1:
-        d2 = d * d
-        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
-        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))))
-    else:
-        sd, cd = math.sin(d), math.cos(d)
-    return st * cd + ct * sd, ct * cd - st * sd
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _diverged(y, f, e_max, iy_per_m):
-    """Whether state ``y`` with derivatives ``f`` is no longer a flight: a non-finite value, or a
-    specific kinetic energy above ``e_max`` [J/kg]."""
-    for j in range(6):
-        if not (math.isfinite(y[j]) and math.isfinite(f[j])):
-            return True
-    return 0.5 * (y[0] * y[0] + y[1] * y[1] + iy_per_m * y[2] * y[2]) > e_max
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
@@ -323,6 +298,7 @@ def integrate_batch(
     wind: WindField | None = None,
     wind_factors: np.ndarray | None = None,
     record_wind: bool = False,
+    kernel: str = "auto",
 ) -> BatchResult:
     """Fly ``initial_states`` (shape ``(N, 6)``) to ``t_end_s`` or the ground.
 
@@ -342,6 +318,13 @@ def integrate_batch(
         Per-sample steady-wind deviation (k_W cos(delta_psi), k_W sin(delta_psi)) (default (1, 0)).
     record_wind : bool
         Keep the wind at the output times in ``wind_m_s`` (when there is wind).
+    kernel : "auto", "block" or "reference"
+        The block (structure-of-arrays, SIMD) kernel of :mod:`tailglide.flight.block`, or the
+        one-sample-at-a-time reference kernel of this module; they agree to ~1e-13 relative. The
+        block kernel flies calm air only: with wind the reference kernel flies. "auto" (default)
+        takes the reference kernel for a batch smaller than the thread pool (one flight: 0.34 ms
+        against the block kernel's 2.2 ms) and the block kernel otherwise. A campaign asks for
+        "block" whatever its chunk's size, so that a flight's result does not depend on its chunk.
 
     Raises
     ------
@@ -391,9 +374,20 @@ def integrate_batch(
     alpha_max = np.empty(n)
     # a batch smaller than the thread pool runs on the calling thread: waking the pool for one
     # flight cost 8-16 ms on a loaded machine against 0.34 ms for the flight itself
-    kernel = _integrate_serial if n < numba.get_num_threads() else _integrate
-    kernel(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf, states, final, t_stop,
-           status, alpha_max, wind_out)
+    if kernel not in ("auto", "block", "reference"):
+        raise ValueError(f"kernel = {kernel!r}: allowed: 'auto', 'block', 'reference'")
+    threads = numba.get_num_threads()
+    if kernel == "auto":
+        # one lane of a block pays every loop's set-up (2.2 ms against 0.34 ms for one flight)
+        kernel = "reference" if n < threads else "block"
+    if kernel == "block" and not wind.windy:  # the block kernel flies calm air only
+        run = block.integrate_blocks_serial if n < threads else block.integrate_blocks
+        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max,
+            block.block_lanes(n, threads))
+    else:
+        run = _integrate_serial if n < threads else _integrate
+        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf, states, final, t_stop,
+            status, alpha_max, wind_out)
     return BatchResult(t_out, states, final, t_stop, status, alpha_max, wind_out if wind_out.shape[1] else None)
 
 

@@ -105,7 +105,8 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
     r = integrate_batch(flight.model, y0, t_end_s=flight.t_end_s, dt_s=flight.dt_s,
                         output_interval_s=flight.output_interval_s,
                         factors=dev.factors, noise_sigma_m_s_sqrt_s=dev.noise_sigma, noise_keys=dev.noise_keys,
-                        wind=flight.wind, wind_factors=dev.wind_factors, record_wind=True)
+                        wind=flight.wind, wind_factors=dev.wind_factors, record_wind=True,
+                        kernel="block")  # whatever the chunk's size: a flight's result does not depend on its chunk
     u, w, theta, x, h = (r.states[..., j] for j in (0, 1, 3, 4, 5))
     ua, wa = (u, w) if r.wind_m_s is None else air_relative(u, w, theta, r.wind_m_s[..., 0], r.wind_m_s[..., 2])
     m, tb = flight.mission, min(flight.mission.crossing_time_s, flight.t_end_s)
