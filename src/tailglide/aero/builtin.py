@@ -75,42 +75,47 @@ class BuiltinAero:
     element_cd: np.ndarray
     element_alpha_eff_rad: np.ndarray
     transition: str = "free"
+    coupling: str = "none"
 
 
 def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = "free",
-                 use_cache: bool = True) -> BuiltinAero:
+                 coupling: str = "none", use_cache: bool = True) -> BuiltinAero:
     """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk).
 
     ``transition``: boundary-layer transition of the section data, ``"free"`` or ``"turbulent"``
-    (:data:`tailglide.aero.sections.TRANSITIONS`)."""
+    (:data:`tailglide.aero.sections.TRANSITIONS`); ``coupling``: ``"none"`` or ``"circulation"``
+    (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`)."""
+    from tailglide.aero.coupling import COUPLINGS
     from tailglide.aero.sections import TRANSITIONS
 
     if span_model not in SPAN_MODELS:
         raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
     if transition not in TRANSITIONS:
         raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
+    if coupling not in COUPLINGS:
+        raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
     tail.check_clearance()
     if not use_cache:
-        return _build(tail, span_model, transition)
-    return _cached(tail, span_model, transition)
+        return _build(tail, span_model, transition, coupling)
+    return _cached(tail, span_model, transition, coupling)
 
 
 @lru_cache(maxsize=64)
-def _cached(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
+def _cached(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
     try:
-        path = _cache_dir() / f"{_cache_key(tail, span_model, transition)}.npz"
+        path = _cache_dir() / f"{_cache_key(tail, span_model, transition, coupling)}.npz"
     except OSError as exc:  # the cache is an optimisation: a run never fails for it
         _cache_warning("cannot create the cache directory", exc)
-        return _build(tail, span_model, transition)
+        return _build(tail, span_model, transition, coupling)
     if path.exists():
         try:
-            return _from_npz(tail, span_model, transition, path)
+            return _from_npz(tail, span_model, transition, path, coupling)
         except (OSError, KeyError, ValueError):
             try:
                 path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
             except OSError:
                 pass
-    aero = _build(tail, span_model, transition)
+    aero = _build(tail, span_model, transition, coupling)
     try:
         _to_npz(aero, path)
     except OSError as exc:  # a full disk, a read-only cache: the table is kept in memory
@@ -126,12 +131,12 @@ def _cache_warning(what: str, exc: OSError) -> None:
                   "(set TAILGLIDE_CACHE_DIR to a writable directory to keep it)", UserWarning, stacklevel=3)
 
 
-def _build(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
+def _build(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
     with single_threaded_blas():
-        return _build_tables(tail, span_model, transition)
+        return _build_tables(tail, span_model, transition, coupling)
 
 
-def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> BuiltinAero:
+def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
     from tailglide.aero.panel import solve_elements
     from tailglide.aero.sections import section_polar
 
@@ -160,22 +165,27 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
     alpha_eff_2d = alpha0 + pair.cl / a_iso
     cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
     cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
-    drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
-
     polar = section_polar(tail.airfoil, transition)
     n_re, n_a = reynolds.size, alpha.size
+    cd_couple = 0.0
+    if coupling == "none":
+        drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
+    else:
+        alpha_eff, cm_interference, drag_ratio, cd_couple = _coupled(
+            contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition)
     sa, ca = np.sin(alpha), np.cos(alpha)
     lift_dir = np.stack([-sa, ca], axis=-1)  # tail frame (x aft, z up)
     drag_dir = np.stack([ca, sa], axis=-1)
     plate_x = 0.25 * c  # centroid of the side plates, aft of the reference point
     # every Reynolds number at once: axes (Re, alpha, element)
-    cl_v, cd_v, cm_v = polar.coefficients(alpha_eff[None], reynolds[:, None, None])
+    cl_v, cd_v, cm_v = polar.coefficients(alpha_eff if alpha_eff.ndim == 3 else alpha_eff[None],
+                                          reynolds[:, None, None])
     lift = cl_v  # on own area S_i = b c = S
     if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
         stall = _stall_angles_rad(tail.airfoil, transition, reynolds)
         fade = np.clip((stall[:, None, None] - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
         cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
-    drag = cd_v + k_induced * lift.sum(axis=2, keepdims=True) * lift  # sums to cd + k CL^2
+    drag = cd_v + k_induced * lift.sum(axis=2, keepdims=True) * lift + cd_couple  # sums to cd + k CL^2
     moment = cm_v + cm_interference
     for i in range(2):
         force = lift[:, :, i, None] * lift_dir + drag[:, :, i, None] * drag_dir
@@ -195,7 +205,31 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str) -> Builtin
                f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
-                       transition)
+                       transition, coupling)
+
+
+def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition):
+    """Effective angles (n_re, n_alpha, 2), interference moment, drag ratio and the elements'
+    streamwise pressure forces (the pair's couple; they sum to zero) of the coupled pair
+    (:mod:`tailglide.aero.coupling`)."""
+    from tailglide.aero.coupling import coupled_pair
+    from tailglide.aero.panel import solve_kutta_modes
+
+    forms = solve_kutta_modes(contours, chords_m=(c, c), moment_points_m=qc)
+    state = coupled_pair(forms, (c, c), alpha, lambda a: polar.coefficients(a, reynolds[:, None, None])[0],
+                         a_iso, alpha0, kappa, _stall_angles_rad(polar.airfoil, transition, reynolds))
+    eq = alpha0 + state.cl_equivalent / a_iso  # the isolated section's angle for the same 2-D lift
+    cm_iso_eq = iso.coefficients(eq.ravel())[2].reshape(eq.shape)
+    cm_interference = kappa * (state.cm_equivalent - cm_iso_eq)
+    drag_ratio = None
+    if transition == "turbulent":
+        from tailglide.aero.viscous import pair_drag_ratio
+
+        ratio = pair_drag_ratio(pair, iso, alpha, alpha_eff_2d)
+        drag_ratio = np.empty_like(eq)
+        for i in range(2):  # the inviscid pair's ratio at the same equivalent angle
+            drag_ratio[..., i] = np.interp(eq[..., i], alpha_eff_2d[:, i], ratio[:, i])
+    return state.alpha_eff_rad, cm_interference, drag_ratio, float(np.prod(kappa)) * state.cd_pressure
 
 
 def _isolated_section(upper_contour: np.ndarray, chord_m: float):
@@ -318,13 +352,13 @@ def _cache_dir() -> Path:
     return path
 
 
-def _cache_key(tail: DuctedTail, span_model: str, transition: str) -> str:
+def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> str:
     from tailglide.aero import sections
 
     data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, transition,
+                      span_model, transition, *([coupling] if coupling != "none" else []),
                       ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 
@@ -342,8 +376,9 @@ def _to_npz(aero: BuiltinAero, path: Path) -> None:
     save_bytes(path, buf.getbuffer())
 
 
-def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path) -> BuiltinAero:
+def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path, coupling: str = "none") -> BuiltinAero:
     with np.load(path, allow_pickle=False) as z:
         table = AeroTable(z["alpha"], z["logre"], z["cl"], z["cd"], z["cm"], 0.0, tail.reference_area_m2,
                           tail.chord_m, moment_reference_m=np.zeros(2), source=str(z["source"]))
-        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition)
+        return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition,
+                           coupling)

@@ -173,6 +173,25 @@ def isolated_lift_slope_per_rad(contour, chord_m: float) -> float:
     return float((2.0 * qz[0, 1] - qx[0, 0]) / sol.chords_m[0])
 
 
+def solve_kutta_modes(contours: Sequence[np.ndarray], *, chords_m: Sequence[float], moment_points_m):
+    """Quadratic forms of the sheet in ``v = (cos a, sin a, k_1, ..., k_n)``: the two base
+    freestreams plus, per element e, a mode with no freestream and the Kutta sum
+    ``gamma_first + gamma_last = k_e`` (a changed circulation of e; the others stay tangent and
+    Kutta-closed, so the mode carries e's influence on them). The Kutta sum of e equals k_e, i.e.
+    the flow no longer leaves e's trailing edge smoothly: how a viscous loss of circulation is put
+    into the inviscid pair (:mod:`tailglide.aero.coupling`).
+
+    Returns ``(force_forms_m, moment_forms_m2, speed_base)``: ``F_k / q = v^T Q[:, k] v`` with Q
+    (n_elem, 2, m, m), ``M / q = v^T Q v`` with Q (n_elem, m, m) and the node speeds (N_i, m) per
+    element, m = 2 + n_elem (the first two columns are :func:`solve_elements`'s)."""
+    nodes = _check_contours(contours)
+    _check_chords(chords_m, len(nodes))
+    points = _check_points(moment_points_m, len(nodes))
+    gammas = _solve_base(nodes, kutta_modes=True)
+    qf, qm, _ = _quadratic_forms(nodes, gammas, points)
+    return qf, qm, tuple(gammas)
+
+
 # ----------------------------------------------------------------------------- solver core
 
 
@@ -211,8 +230,10 @@ def _normal_influence(starts: np.ndarray, ends: np.ndarray):
     return a_start, a_end, normals
 
 
-def _solve_base(nodes: list[np.ndarray]) -> list[np.ndarray]:
-    """Node sheet strengths (= signed surface speeds) for alpha = 0 and 90 deg, per element."""
+def _solve_base(nodes: list[np.ndarray], kutta_modes: bool = False) -> list[np.ndarray]:
+    """Node sheet strengths (= signed surface speeds) for alpha = 0 and 90 deg, per element; with
+    ``kutta_modes`` also one column per element e for no freestream and the Kutta sum of e equal to
+    1 (the others' 0): the flow of a unit extra circulation around e, the others kept tangent."""
     n_elem = len(nodes)
     starts = np.concatenate([c[:-1] for c in nodes])
     ends = np.concatenate([c[1:] for c in nodes])
@@ -223,13 +244,15 @@ def _solve_base(nodes: list[np.ndarray]) -> list[np.ndarray]:
     # influence of the start and end nodes of every panel on every midpoint, compiled
     # (_normal_influence, assembled as a_start into column[k] and a_end into column[k] + 1)
     mat, normal = panel_system(starts, ends, column, n_pan + n_elem)
-    rhs = np.zeros((n_pan + n_elem, 2))
-    rhs[:n_pan] = -normal  # tangency: A gamma = -V . n for V = (1, 0) and (0, 1)
+    rhs = np.zeros((n_pan + n_elem, 2 + (n_elem if kutta_modes else 0)))
+    rhs[:n_pan, :2] = -normal  # tangency: A gamma = -V . n for V = (1, 0) and (0, 1)
     p0, slices = 0, []
     for e, c in enumerate(nodes):
         n = c.shape[0] - 1
         u0 = p0 + e
         mat[n_pan + e, u0] = mat[n_pan + e, u0 + n] = 1.0  # Kutta
+        if kutta_modes:
+            rhs[n_pan + e, 2 + e] = 1.0
         slices.append(slice(u0, u0 + n + 1))
         p0 += n
     gamma = np.linalg.solve(mat, rhs)
@@ -238,8 +261,8 @@ def _solve_base(nodes: list[np.ndarray]) -> list[np.ndarray]:
 
 def _quadratic_forms(nodes, gammas, points):
     """Per element: force forms (2, 2, 2), moment form (2, 2) and circulation vector (2,)."""
-    n_elem = len(nodes)
-    qf, qm, circ = np.empty((n_elem, 2, 2, 2)), np.empty((n_elem, 2, 2)), np.empty((n_elem, 2))
+    n_elem, m = len(nodes), gammas[0].shape[1]
+    qf, qm, circ = np.empty((n_elem, 2, m, m)), np.empty((n_elem, m, m)), np.empty((n_elem, m))
     for e, (c, g) in enumerate(zip(nodes, gammas)):
         seg = np.diff(c, axis=0)
         length = np.hypot(seg[:, 0], seg[:, 1])
