@@ -64,7 +64,8 @@ class BuiltinAero:
 
     ``table`` holds the totals (Cm about the reference point, ``cmq_per_rad`` = 0 until
     :func:`pitch_damping_per_rad` is applied); the ``element_*`` arrays ``(n_re, n_alpha, 2)`` hold
-    each element's lift and drag on its own area and its effective angle [rad].
+    each element's lift and drag on its own area, its effective angle [rad] and its moment about its
+    own quarter chord (section and interference; on S c).
     """
 
     tail: DuctedTail
@@ -76,6 +77,7 @@ class BuiltinAero:
     element_alpha_eff_rad: np.ndarray
     transition: str = "free"
     coupling: str = "none"
+    element_cm: np.ndarray | None = None  # each element's moment about its quarter chord (n_re, n_alpha, 2)
 
 
 def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = "free",
@@ -187,6 +189,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
         cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
     drag = cd_v + k_induced * lift.sum(axis=2, keepdims=True) * lift + cd_couple  # sums to cd + k CL^2
     moment = cm_v + cm_interference
+    el_cm = moment.copy()
     for i in range(2):
         force = lift[:, :, i, None] * lift_dir + drag[:, :, i, None] * drag_dir
         r = qc[i] / c
@@ -205,7 +208,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
                f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
-                       transition, coupling)
+                       transition, coupling, el_cm)
 
 
 def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition):
@@ -372,7 +375,7 @@ def _to_npz(aero: BuiltinAero, path: Path) -> None:
     buf = io.BytesIO()
     np.savez(buf, alpha=t.alpha_rad, logre=t.log10_reynolds, cl=t.cl, cd=t.cd, cm=t.cm,
              kappa=aero.span_factor, el_cl=aero.element_cl, el_cd=aero.element_cd,
-             el_alpha=aero.element_alpha_eff_rad, source=np.array(t.source))
+             el_alpha=aero.element_alpha_eff_rad, el_cm=aero.element_cm, source=np.array(t.source))
     save_bytes(path, buf.getbuffer())
 
 
@@ -381,4 +384,4 @@ def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path, co
         table = AeroTable(z["alpha"], z["logre"], z["cl"], z["cd"], z["cm"], 0.0, tail.reference_area_m2,
                           tail.chord_m, moment_reference_m=np.zeros(2), source=str(z["source"]))
         return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition,
-                           coupling)
+                           coupling, z["el_cm"])

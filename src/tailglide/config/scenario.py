@@ -90,6 +90,10 @@ class Aero(BaseModel):
     transition: Literal["free", "turbulent"] = "free"
     """Built-in model only: boundary-layer transition of the section data, "free" (e^N, Ncrit 9)
     or "turbulent" (tripped at 5 % chord on both surfaces, like the fully turbulent 2-D RANS)."""
+    coupling: Literal["none", "circulation"] = "none"
+    """Built-in model only: "circulation" couples the pair viscously (each element's viscous lift
+    loss felt by the other, and the couple of their streamwise forces), "none" takes the
+    interference from the inviscid pair."""
     table: str | None = None
     """Table file (CSV or NetCDF) for ``source = "table"``, relative to the scenario file."""
     surrogate: str | None = None

@@ -167,6 +167,7 @@ class ScenarioForm(QWidget):
         cmq.setEnabled(source != "builtin" or cmq.given.isChecked())
         self.editor("aero.span_model").setEnabled(source == "builtin")
         self.editor("aero.transition").setEnabled(source == "builtin")
+        self.editor("aero.coupling").setEnabled(source == "builtin")
         self.editor("aero.surrogate").setEnabled(source == "surrogate")
         for key in ("aero.table", "aero.moment_reference_x_m", "aero.moment_reference_z_m"):
             self.editor(key).setEnabled(source == "table")
