@@ -1,6 +1,8 @@
 """Print (and optionally write) the error table of the built-in 2-D model against the shipped 2-D
-RANS campaign, both transition settings, design and held-out parts (README, "CFD against the
-built-in model"). The numbers come from :mod:`tailglide.aero.validation`, the code the test uses::
+RANS campaign, both transition settings, design and held-out parts, the same with
+``coupling = "circulation"``, and the moment budget term by term (README, "CFD against the
+built-in model"). The numbers come from :mod:`tailglide.aero.validation` and
+:mod:`tailglide.aero.moment_budget`, the code the tests use::
 
     python scripts/aero_error_table.py [--cases docs/data/cfd_16shapes_cases.csv] [--out table.md]
 """
@@ -10,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tailglide.aero import validation
+from tailglide.aero import moment_budget, validation
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -21,7 +23,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="also write the Markdown to this file")
     args = parser.parse_args(argv)
     sets = {t: validation.compare(args.cases, transition=t) for t in ("turbulent", "free")}
-    text = (validation.score_table(sets) + "\n\n" + validation.markdown_table(sets) + "\n")
+    coupled = {f"{t} + coupling": validation.compare(args.cases, transition=t, coupling="circulation")
+               for t in ("turbulent", "free")}
+    budgets = {c: moment_budget.budgets(args.cases, coupling=c) for c in ("none", "circulation")}
+    text = (validation.score_table(sets) + "\n\n" + validation.score_table(coupled) + "\n\n"
+            + moment_budget.markdown_table(budgets) + "\n\n" + validation.markdown_table(sets) + "\n\n"
+            + validation.markdown_table({"turbulent + coupling": coupled["turbulent + coupling"]}) + "\n")
     print(text, end="")
     if args.out is not None:
         from tailglide.io import save_text

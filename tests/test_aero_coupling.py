@@ -32,8 +32,9 @@ C = 0.2
 def test_kutta_modes_obey_kutta_joukowski():
     """One section, any freestream angle and any extra Kutta sum k: the pressure-integrated lift
     of the quadratic forms equals 2 Gamma / (V c) with Gamma the sheet's circulation, within 5e-4
-    (the base solution's own discretisation, 0.1 % at 4 deg) plus 1.5 % of the mode's own lift (its speed jump at the trailing edge, on the last panels, is what the
-    pressure integral misses: 1.1 % at k = 0.1 on 80 panels a side)."""
+    (the base solution's own discretisation, 0.1 % at 4 deg) plus 1.5 % of the mode's own lift
+    (its speed jump at the trailing edge, on the last panels, is what the pressure integral
+    misses: 1.1 % at k = 0.1 on 80 panels a side)."""
     tail = DuctedTail(chord_m=C, gap_m=C, stagger_m=0.0)
     contour = tail.element_coordinates_m(80)[0]
     qf, _, gammas = solve_kutta_modes([contour], chords_m=(C,), moment_points_m=[[0.0, 0.0]])

@@ -17,6 +17,10 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
    drag in the pair to the isolated section's at the same inviscid lift
    (:mod:`tailglide.aero.viscous`; the channel flow between close elements), faded out over the
    4 deg below the section's stall.
+   With ``coupling = "circulation"`` (:mod:`tailglide.aero.coupling`) steps 3-4 are solved
+   together with the pair: each element's viscous lift loss reduces its circulation in the panel
+   solution, which changes the other's effective angle and interference moment, and each
+   element's streamwise pressure force in that state (the pair's couple) is added to its drag.
 5. **Induced drag** (3-D only) from the same lattice's Trefftz plane, CDi = k CL^2 on the total
    lift, shared between the elements in proportion to their lift. (Tilting each section force by
    its induced angle — lifting-line reasoning — overstates it by ~40 % at aspect ratio 1.) The
@@ -204,7 +208,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
         moment_reference_m=np.zeros(2),
-        source=f"built-in ({span_model}, {_transition_note(transition)}NACA {tail.airfoil}, "
+        source=f"built-in ({span_model}, {_transition_note(transition)}{_coupling_note(coupling)}NACA {tail.airfoil}, "
                f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
@@ -282,6 +286,10 @@ def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:
 
 def _transition_note(transition: str) -> str:
     return "" if transition == "free" else f"{transition} transition, "
+
+
+def _coupling_note(coupling: str) -> str:
+    return "" if coupling == "none" else f"{coupling} coupling, "
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
