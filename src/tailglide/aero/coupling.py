@@ -14,7 +14,8 @@ other. With ``coupling = "circulation"`` that loss is put into the pair's panel 
 * the section's ratio of viscous to inviscid lift at that angle,
   ``rho_i = cl_sec(alpha_eff) / (a_iso (alpha_eff - alpha_0))``, sets the element's viscous
   circulation: ``k`` solves ``cl_i(v) = rho_i cl_i^0`` (Newton, two unknowns per point);
-* fixed-point passes over the two steps until the circulations stop changing. Beyond the
+* fixed-point passes over the two steps, under-relaxed by :data:`RELAXATION`, until the
+  circulations stop changing (:data:`TOLERANCE`; at most :data:`PASSES`). Beyond the
   section's stall the lift ratio is held at its stall value: past the lift peak the ratio falls
   faster than the angle grows, the passes need not converge and the isolated section's
   separation is not the pair element's anyway.
@@ -23,13 +24,15 @@ The element's section data (lift, drag, viscous moment) are then taken at the co
 angle; its interference moment is that of the state with its own ``k_i = 0``; and the streamwise
 pressure force of each element in the coupled state (in a 2-D pair of lifting elements one is
 pushed forward and the other back by as much: their sum is zero, d'Alembert) acts on its
-quarter chord, which gives the pair a pitching couple. Without coupling that couple is the
-inviscid pair's, which overstates it by the square of the circulation loss: it scales with the
-product of the two circulations (the force on a vortex in the velocity induced by the other).
+quarter chord, which gives the pair a pitching couple. Without coupling the model has no such
+couple (each element carries only its profile drag); the inviscid pair's would overstate it, since
+it scales with the product of the two circulations (the force on a vortex in the velocity induced
+by the other).
 
-Reference for the idea: the circulation (Kutta-condition) form of viscous decambering, e.g.
-Mukherjee & Gopalarathnam, *J. Aircraft* 43 (2006) 1269, here with the section table's lift loss
-instead of a fitted decambering; nothing in it comes from the RANS.
+Related: the decambering approach for several lifting surfaces (Mukherjee & Gopalarathnam,
+*J. Aircraft*, 2006), which changes each surface's camber until it carries its section's viscous
+lift; here the change is a circulation mode of the panel solution and the loss is the section
+table's. Nothing in it comes from the RANS.
 """
 
 from __future__ import annotations
