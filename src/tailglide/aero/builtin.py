@@ -223,7 +223,7 @@ def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa,
     from tailglide.aero.panel import solve_kutta_modes
 
     forms = solve_kutta_modes(contours, chords_m=(c, c), moment_points_m=qc)
-    state = coupled_pair(forms, (c, c), alpha, lambda a: polar.coefficients(a, reynolds[:, None, None])[0],
+    state = coupled_pair(forms, (c, c), alpha, lambda a, j: polar.coefficients(a, reynolds[j][:, None])[0],
                          a_iso, alpha0, kappa, _stall_angles_rad(polar.airfoil, transition, reynolds))
     eq = alpha0 + state.cl_equivalent / a_iso  # the isolated section's angle for the same 2-D lift
     cm_iso_eq = iso.coefficients(eq.ravel())[2].reshape(eq.shape)

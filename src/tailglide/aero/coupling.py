@@ -78,57 +78,64 @@ def _quad(q, v):
 
 def coupled_pair(forms, chords_m, alpha_rad: np.ndarray, section_lift, a_iso_per_rad: float,
                  alpha0_rad: float, kappa, stall_rad, passes: int | None = None) -> CoupledPair:
-    """Solve the coupling at angles ``alpha_rad`` (n_alpha,) for ``n_reynolds`` Reynolds numbers.
+    """Solve the coupling at angles ``alpha_rad`` (n_alpha,) for each Reynolds number of the table.
 
     ``forms``: :func:`~tailglide.aero.panel.solve_kutta_modes`'s ``(force_forms, moment_forms,
-    speeds)``; ``section_lift(alpha_eff)`` maps effective angles (n_re, n_alpha, n_elem) [rad] to
-    the section's viscous lift at that angle (same shape); ``kappa`` (n_elem,) the span factors;
-    ``stall_rad`` (n_re,) the section's stall angle at each Reynolds number (the lift ratio is held
-    at its stall value beyond it, on both sides of the zero-lift angle)."""
+    speeds)``; ``section_lift(alpha_eff, j)`` maps effective angles (n, n_elem) [rad] at the
+    Reynolds numbers of index ``j`` (n,) to the section's viscous lift there (same shape as the
+    angles); ``kappa`` (n_elem,) the span factors; ``stall_rad`` (n_re,) the section's stall angle
+    at each Reynolds number (the lift ratio is held at its stall value beyond it, on both sides of
+    the zero-lift angle). Each point stops once its circulation modes change by < :data:`TOLERANCE`."""
     qf, qm = forms[0], forms[1]
     chords = np.asarray(chords_m, dtype=float)
     n_elem = chords.size
     qx, qz, qmm = _forms(qf, qm, chords)
     kappa = np.asarray(kappa, dtype=float)
-    stall = np.asarray(stall_rad, dtype=float)[:, None, None]
-    n_reynolds = stall.shape[0]
+    stall = np.asarray(stall_rad, dtype=float)
+    n_re, n_a = stall.size, alpha_rad.size
+    j_re, i_a = (g.ravel() for g in np.meshgrid(np.arange(n_re), np.arange(n_a), indexing="ij"))
     ca, sa = np.cos(alpha_rad), np.sin(alpha_rad)
-    shape = (n_reynolds, alpha_rad.size)
-    v = np.zeros(shape + (2 + n_elem,))
-    v[..., 0], v[..., 1] = ca, sa
+    v = np.zeros((j_re.size, 2 + n_elem))
+    v[:, 0], v[:, 1] = ca[i_a], sa[i_a]
     ql = -sa[:, None, None, None] * qx[None] + ca[:, None, None, None] * qz[None]  # (n_a, e, m, m)
     qd = ca[:, None, None, None] * qx[None] + sa[:, None, None, None] * qz[None]
 
-    def lift(vv):
-        return np.einsum("raI,aeIJ,raJ->rae", vv, ql, vv)
+    def lift(vv, ia):
+        return np.einsum("pI,peIJ,pJ->pe", vv, ql[ia], vv)
 
-    def own_zero(vv):
-        cl0, cm0 = np.empty(shape + (n_elem,)), np.empty(shape + (n_elem,))
+    def own_zero(vv, ia):
+        cl0, cm0 = np.empty((vv.shape[0], n_elem)), np.empty((vv.shape[0], n_elem))
         for i in range(n_elem):
             vi = vv.copy()
-            vi[..., 2 + i] = 0.0
-            cl0[..., i] = lift(vi)[..., i]
-            cm0[..., i] = _quad(qmm, vi)[..., i]
+            vi[:, 2 + i] = 0.0
+            cl0[:, i] = lift(vi, ia)[:, i]
+            cm0[:, i] = _quad(qmm, vi)[:, i]
         return cl0, cm0
 
+    active = np.arange(j_re.size)
     for _ in range(PASSES if passes is None else passes):
-        cl0, _cm0 = own_zero(v)
+        va, ia, ja = v[active], i_a[active], j_re[active]
+        cl0, _cm0 = own_zero(va, ia)
         alpha_eff = alpha0_rad + kappa * cl0 / a_iso_per_rad
-        target = _ratio(section_lift, alpha_eff, alpha0_rad, a_iso_per_rad, stall - alpha0_rad) * cl0
-        k_old = v[..., 2:].copy()
+        target = _ratio(lambda a, ja=ja: section_lift(a, ja), alpha_eff, alpha0_rad, a_iso_per_rad,
+                        (stall[ja] - alpha0_rad)[:, None]) * cl0
+        k_old = va[:, 2:].copy()
         for _ in range(NEWTON_STEPS):  # cl(v) = target for k
-            resid = lift(v) - target
-            jac = 2.0 * np.einsum("aeIJ,raJ->raeI", ql, v)[..., 2:]  # d cl_e / d k_m
-            v[..., 2:] -= np.linalg.solve(jac, resid[..., None])[..., 0]
-        v[..., 2:] = k_old + RELAXATION * (v[..., 2:] - k_old)
-        change = float(np.max(np.abs(v[..., 2:] - k_old)))
-        if change < TOLERANCE:
+            resid = lift(va, ia) - target
+            jac = 2.0 * np.einsum("peIJ,pJ->peI", ql[ia], va)[..., 2:]  # d cl_e / d k_m
+            va[:, 2:] -= np.linalg.solve(jac, resid[..., None])[..., 0]
+        va[:, 2:] = k_old + RELAXATION * (va[:, 2:] - k_old)
+        v[active] = va
+        active = active[np.max(np.abs(va[:, 2:] - k_old), axis=1) >= TOLERANCE]
+        if active.size == 0:
             break
-    cl0, cm0 = own_zero(v)
+    cl0, cm0 = own_zero(v, i_a)
     alpha_eff = alpha0_rad + kappa * cl0 / a_iso_per_rad
-    cd = np.einsum("raI,aeIJ,raJ->rae", v, qd, v)
+    cd = np.einsum("pI,peIJ,pJ->pe", v, qd[i_a], v)
     cd = cd - cd.mean(axis=-1, keepdims=True)  # d'Alembert: the discretisation's residual removed
-    return CoupledPair(alpha_eff, cl0, cm0, cd, v[..., 2:].copy())
+    shape = (n_re, n_a, n_elem)
+    return CoupledPair(alpha_eff.reshape(shape), cl0.reshape(shape), cm0.reshape(shape), cd.reshape(shape),
+                       v[:, 2:].reshape(shape[:2] + (v.shape[1] - 2,)))
 
 
 def _ratio(section_lift, alpha_eff, alpha0, a_iso, d_stall):
