@@ -136,10 +136,17 @@ def test_batch_is_samplewise():
     m = model(realistic_table())
     y0 = np.array([initial_state(v, math.radians(p), 0.0, 0.0, 500.0) for v, p in [(40, 4), (60, 8), (80, -4)]])
     fac = np.array([[1.02, 0.98, 1.0, 0.0], [1.0, 1.0, 1.0, 0.0], [0.99, 1.01, 1.01, 1.5]])
-    batch = integrate_batch(m, y0, t_end_s=5.0, dt_s=0.005, output_interval_s=0.1, factors=fac)
+    kw = dict(t_end_s=5.0, dt_s=0.005, output_interval_s=0.1)
+    for kernel in ("block", "reference"):  # each kernel: a flight is the same alone or in a batch, to the bit
+        batch = integrate_batch(m, y0, factors=fac, kernel=kernel, **kw)
+        for i in range(3):
+            one = integrate_batch(m, y0[i : i + 1], factors=fac[i : i + 1], kernel=kernel, **kw)
+            np.testing.assert_array_equal(batch.states[i], one.states[0])
+    # by default a single flight takes the reference kernel and a batch the block kernel: 1e-12 apart
+    batch = integrate_batch(m, y0, factors=fac, **kw)
     for i in range(3):
-        one = integrate_batch(m, y0[i : i + 1], t_end_s=5.0, dt_s=0.005, output_interval_s=0.1, factors=fac[i : i + 1])
-        np.testing.assert_array_equal(batch.states[i], one.states[0])
+        one = integrate_batch(m, y0[i : i + 1], factors=fac[i : i + 1], **kw)
+        np.testing.assert_allclose(batch.states[i], one.states[0], rtol=1e-12, atol=1e-12)
     base = realistic_table()
     scaled = AeroTable(base.alpha_rad, base.log10_reynolds, 1.02 * base.cl, 0.98 * base.cd, base.cm, base.cmq_per_rad,
                        S, C)
