@@ -145,3 +145,21 @@ def test_campaigns_refuse_the_six_dof_model_and_write_nothing(tmp_path, command)
     assert result.exit_code == 2
     assert "dynamics.model = '6dof'" in result.output and "3-DOF model only" in result.output
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_simulate_six_dof_writes_its_ground_track_and_lateral_figures(tmp_path):
+    """A 6-DOF flight's figures: the six panels, the ground track over the zone and sideslip/bank;
+    a 3-DOF flight writes the six panels only."""
+    six = tmp_path / "six.toml"
+    six.write_text('name = "six"\n[dynamics]\nmodel = "6dof"\n[deployment]\nsideslip_deg = 5.0\n'
+                   '[solver]\nt_end_s = 2.0\n')
+    three = tmp_path / "three.toml"
+    three.write_text('name = "three"\n[solver]\nt_end_s = 2.0\n')
+    for scenario, expected in ((six, {"trajectory.png", "ground_track.png", "lateral.png"}),
+                               (three, {"trajectory.png"})):
+        out = tmp_path / scenario.stem
+        result = runner.invoke(app, ["simulate", str(scenario), "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        assert {p.name for p in out.glob("*.png")} == expected
+        for name in expected:
+            assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
