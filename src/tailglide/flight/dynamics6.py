@@ -197,6 +197,43 @@ def derivatives6(u, v, w, p, q, r, h, q0, q1, q2, q3, P, coef, air, k_cl, k_cd, 
     return du, dv, dw, dp, dq, dr, dx, dy, dh
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _exp_half(sx, sy, sz):
+    """Unit quaternion exp(sigma / 2) of the rotation vector sigma [rad] (Taylor series for
+    |sigma| < 0.2, exact to double precision, else the library functions)."""
+    s2 = sx * sx + sy * sy + sz * sz
+    a2 = 0.25 * s2
+    if a2 < 0.01:
+        c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))))
+        k = 0.5 * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0 * (1.0 - a2 / 110.0)))))
+    else:
+        a = math.sqrt(a2)
+        c, k = math.cos(a), 0.5 * math.sin(a) / a
+    return c, k * sx, k * sy, k * sz
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):
+    """Quaternion product a (x) b."""
+    return (a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3, a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+            a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1, a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _attitude(qn, sx, sy, sz):
+    """q_n (x) exp(sigma / 2)."""
+    e0, e1, e2, e3 = _exp_half(sx, sy, sz)
+    return _qmul(qn[0], qn[1], qn[2], qn[3], e0, e1, e2, e3)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _dexpinv(sx, sy, sz, wx, wy, wz):
+    """d sigma/dt = omega + sigma x omega / 2 + sigma x (sigma x omega) / 12."""
+    cx, cy, cz = sy * wz - sz * wy, sz * wx - sx * wz, sx * wy - sy * wx
+    ddx, ddy, ddz = sy * cz - sz * cy, sz * cx - sx * cz, sx * cy - sy * cx
+    return wx + 0.5 * cx + ddx / 12.0, wy + 0.5 * cy + ddy / 12.0, wz + 0.5 * cz + ddz / 12.0
+
+
 def quaternion_from_euler(phi_rad: float, theta_rad: float, psi_rad: float) -> np.ndarray:
     """Unit quaternion of the 3-2-1 (yaw psi, pitch theta, roll phi) Euler angles [rad]."""
     cp, sp = math.cos(0.5 * phi_rad), math.sin(0.5 * phi_rad)

@@ -48,6 +48,11 @@ class FlightSetup6:
     def scenario(self) -> Scenario:
         return self.base.scenario
 
+    @property
+    def wind(self):
+        """The scenario's :class:`~tailglide.wind.WindField` (the 3-DOF setup's, all three components flown)."""
+        return self.base.wind
+
 
 def release_state6(scenario: Scenario) -> np.ndarray:
     """The 13-state release of :func:`~tailglide.flight.dynamics6.initial_state6` (degrees of the

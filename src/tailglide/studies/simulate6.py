@@ -1,5 +1,7 @@
 """One deterministic 6-DOF flight of a scenario (``dynamics.model = "6dof"``) as an
-``xarray.Dataset``: the 3-DOF file's variables and attributes plus the lateral ones."""
+``xarray.Dataset``: the 3-DOF file's variables and attributes plus the lateral ones; with wind the
+wind variables of :data:`WIND_VARIABLES6` (all three components flown), alpha, beta and the
+airspeed relative to the air, the velocities over the ground."""
 
 from __future__ import annotations
 
@@ -11,11 +13,13 @@ import numpy as np
 from tailglide.config.scenario import Scenario
 from tailglide.errors import ScenarioError
 from tailglide.flight.budget import check_budget
+from tailglide.flight.deviations import raw_words
 from tailglide.flight.dynamics6 import STATE_NAMES, air_state, euler_from_quaternion
 from tailglide.flight.integrate import DIVERGENCE_ENERGY_RATIO, STATUS_DIVERGED, STATUS_GROUND, BatchResult
-from tailglide.flight.integrate6 import integrate_batch6
+from tailglide.flight.integrate6 import _air_body, integrate_batch6
 from tailglide.flight.setup6 import FlightSetup6, prepare6
 from tailglide.mission import evaluate, values_at
+from tailglide.studies.wind_report import WIND_VARIABLES, wind_summary, wind_variables
 
 #: Output variables: name -> (units, long name).
 VARIABLES6 = {
@@ -47,6 +51,12 @@ VARIABLES6 = {
     "Cm": ("1", "pitching-moment coefficient about the table reference point (static part)"),
     "reynolds": ("1", "Reynolds number on the chord"),
 }
+#: Wind variables of a 6-DOF trajectory (only with wind): the 3-DOF ones, all flown, and v_g.
+WIND_VARIABLES6 = {
+    **WIND_VARIABLES,
+    "wind_y": ("m s-1", "crosswind, towards the right of the track, flown: steady + turbulence"),
+    "turbulence_y": ("m s-1", "Dryden turbulence across the track (to the right) v_g"),
+}
 
 
 def simulate6(scenario: Scenario):
@@ -55,9 +65,11 @@ def simulate6(scenario: Scenario):
     drift as attributes."""
     setup = prepare6(scenario)
     check_budget(scenario, setup.dt_s, output_interval_s=scenario.solver.output_interval_s,
-                 n_variables=len(VARIABLES6) + 1)
+                 n_variables=len(VARIABLES6) + 1 + (len(WIND_VARIABLES6) if setup.wind.windy else 0))
     result = integrate_batch6(setup.model, setup.initial_state[None, :], t_end_s=scenario.t_end_s, dt_s=setup.dt_s,
-                              output_interval_s=scenario.solver.output_interval_s)
+                              output_interval_s=scenario.solver.output_interval_s,
+                              noise_keys=raw_words(scenario.deviations.seed, "noise_key", 0, 1), wind=setup.wind,
+                              record_wind=True)
     if result.diverged[0]:
         raise ScenarioError(f"scenario '{scenario.name}': the 6-DOF flight diverged at t = "
                             f"{float(result.stop_time_s[0]):.4g} s (state not finite, or kinetic energy above "
@@ -66,15 +78,19 @@ def simulate6(scenario: Scenario):
     return trajectory_dataset6(setup, result, 0)
 
 
-def derived_quantities6(setup: FlightSetup6, states: np.ndarray) -> dict[str, np.ndarray]:
+def derived_quantities6(setup: FlightSetup6, states: np.ndarray,
+                        wind_m_s: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Euler angles, alpha, beta, airspeed, earth velocities, coefficients and Reynolds number for
-    states ``(n, 13)`` (NaN rows give NaN)."""
+    states ``(n, 13)`` (NaN rows give NaN); with the wind ``wind_m_s`` (n, 3) in earth axes the
+    air data are relative to the air (the earth velocities are over the ground either way)."""
     n = states.shape[0]
     out = {k: np.full(n, np.nan) for k in ("alpha", "beta", "airspeed", "CL", "CD", "Cm", "reynolds")}
     for k in np.flatnonzero(~np.isnan(states[:, 3])):
         s = states[k]
-        vel, _, a, b, _, re, cl, cd, cm = air_state(s[3], s[4], s[5], s[2], *setup.model.kernel_args,
-                                                    1.0, 1.0, 1.0, 0.0)
+        ua, va, wa = s[3], s[4], s[5]
+        if wind_m_s is not None:
+            ua, va, wa = _air_body(s[6:10], ua, va, wa, wind_m_s[k, 0], wind_m_s[k, 1], wind_m_s[k, 2])
+        vel, _, a, b, _, re, cl, cd, cm = air_state(ua, va, wa, s[2], *setup.model.kernel_args, 1.0, 1.0, 1.0, 0.0)
         out["alpha"][k], out["beta"][k], out["airspeed"][k], out["reynolds"][k] = a, b, vel, re
         out["CL"][k], out["CD"][k], out["Cm"][k] = cl, cd, cm
     phi, theta, psi = euler_from_quaternion(states[:, 6:10])
@@ -94,7 +110,16 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
 
     states = result.states[index]
     data = dict(zip(STATE_NAMES, states.T))
-    data.update(derived_quantities6(setup, states))
+    wind = result.wind_m_s[index] if result.wind_m_s is not None else None
+    data.update(derived_quantities6(setup, states, wind))
+    variables = dict(VARIABLES6)
+    if wind is not None:
+        xh = np.zeros((states.shape[0], 6))
+        xh[:, 4], xh[:, 5] = states[:, 0], states[:, 2]
+        data.update(wind_variables(setup.base, result.time_s, xh, wind))
+        steady_y = _steady_cross(setup, states)
+        data["turbulence_y"] = np.where(np.isnan(states[:, 0]), np.nan, wind[:, 1] - steady_y)
+        variables.update(WIND_VARIABLES6)
     scenario, base = setup.scenario, setup.base
     mission = scenario.mission
     crossing = min(mission.crossing_time_s, scenario.t_end_s)
@@ -108,7 +133,7 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
     landed = bool(stop[0] < crossing - 1e-9)
     drift = float(final[0, 1]) if landed else float(values_at(result.time_s, states[None, :, 1], crossing)[0])
     ds = xr.Dataset(
-        {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in VARIABLES6.items()},
+        {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in variables.items()},
         coords={"time": ("time", result.time_s, {"units": "s", "long_name": "time since release"})},
     )
     finite_speed = data["airspeed"][~np.isnan(data["airspeed"])]
@@ -135,6 +160,11 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
         table_alpha_range_deg=[math.degrees(base.table.alpha_rad[0]), math.degrees(base.table.alpha_rad[-1])],
         Conventions="CF-1.8",
     )
+    if setup.wind.windy:
+        flown, cross = wind_summary(setup.base)
+        ds.attrs["wind_summary"] = flown
+        ds.attrs["crosswind_summary"] = cross.replace("(reported, not flown by the 3-DOF model)",
+                                                      "(flown by the 6-DOF model)")
     finite = data["reynolds"][np.isfinite(data["reynolds"])]
     logre = base.table.log10_reynolds
     ds.attrs.update(reynolds_min=float(finite.min()) if finite.size else math.nan,
@@ -142,3 +172,13 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
                     table_reynolds_range=[10.0 ** float(logre[0]), 10.0 ** float(logre[-1])] if logre.size > 1
                     else [math.nan, math.nan])
     return ds
+
+
+def _steady_cross(setup: FlightSetup6, states: np.ndarray) -> np.ndarray:
+    """Steady crosswind [m/s] at the heights of ``states`` (turbulence and gust left out)."""
+    from tailglide.wind.field import W_GUST, W_TURB, WindField
+
+    p = setup.wind.params.copy()
+    p[W_TURB] = p[W_GUST] = 0.0
+    x, h = np.nan_to_num(states[:, 0]), np.nan_to_num(states[:, 2])
+    return WindField(p, setup.wind.profile).evaluate(np.zeros_like(x), x, h)[:, 1]
