@@ -18,6 +18,7 @@ from tailglide.flight.dynamics import FlightModel
 from tailglide.flight.dynamics6 import LATERAL, FlightModel6, dcm, initial_state6, quaternion_from_euler
 from tailglide.flight.integrate6 import integrate_batch6
 from tailglide.flight.mass import Inertia
+from tailglide.wind import SteadyWind, WindField
 
 G = 9.80665
 ALPHA = np.linspace(-math.pi, math.pi, 721)
@@ -188,21 +189,25 @@ def test_weathervane_oscillation_in_sideslip_against_the_damped_oscillator():
 def test_steady_wind_is_a_galilean_shift():
     """Reference: Galilean invariance. In a uniform steady wind W (earth axes) the air-relative
     motion is the still-air motion, so the flight is the still-air flight carried by the wind:
-    position + W t, earth velocity + W, attitude and rates unchanged (frozen atmosphere, so the
-    height change does not matter), with all lateral derivatives on: within 1e-8 m over 4 s and
-    120 m (1e-10 relative: the two runs differ by the rounding of v - R^T W only), 1e-9 relative
-    in the attitude and rates."""
+    position + W t, earth velocity + W, attitude and rates unchanged, with all lateral derivatives
+    on: within 1e-8 m over 4 s and 120 m (1e-10 relative: the two runs differ by the rounding of
+    v - R^T W only), 1e-9 relative in the attitude and rates. The wind is a
+    :class:`~tailglide.wind.WindField` (horizontal: the wind package has no steady vertical wind);
+    the kernel adds it to the air-relative release velocity."""
     lat = dict(zip(LATERAL, (-3.9, -0.1, 0.4, 0.1, -0.29, -0.05, 5.7, 0.08, -1.96)))
     m = model6(table(cl=0.5, cd=0.05, cm=-0.01, cmq=-3.0), TUMBLE, lateral=lat)
     y0 = initial_state6(40.0, math.radians(8.0), 0.0, 500.0, sideslip_rad=math.radians(5.0),
                         bank_rad=math.radians(20.0), roll_rate_rad_s=0.5)
-    wind = np.array([3.0, -5.0, 1.0])                          # (w_x, w_y, w_h up)
+    wind = np.array([3.0, -5.0, 0.0])                          # (w_x, w_y, w_h up)
+    field = WindField.build(SteadyWind(speed_m_s=float(np.hypot(3.0, 5.0)), direction_rad=math.atan2(5.0, -3.0)))
+    assert field.evaluate([0.0], [0.0], [500.0])[0] == pytest.approx(wind, abs=1e-12)
     still = integrate_batch6(m, y0[None], t_end_s=4.0, dt_s=1e-3, output_interval_s=0.1)
+    windy = integrate_batch6(m, y0[None], t_end_s=4.0, dt_s=1e-3, output_interval_s=0.1, wind=field)
     moved = y0.copy()
     moved[3:6] += rotation(y0[6:10]).T @ (wind * np.array([1.0, 1.0, -1.0]))
-    windy = integrate_batch6(m, moved[None], t_end_s=4.0, dt_s=1e-3, output_interval_s=0.1, wind_m_s=tuple(wind))
     t, a, b = still.time_s, still.states[0], windy.states[0]
     assert b[:, 0] == pytest.approx(a[:, 0] + wind[0] * t, abs=1e-8)
     assert b[:, 1] == pytest.approx(a[:, 1] + wind[1] * t, abs=1e-8)
     assert b[:, 2] == pytest.approx(a[:, 2] + wind[2] * t, abs=1e-8)
     assert b[:, 6:13] == pytest.approx(a[:, 6:13], rel=1e-9, abs=1e-9)
+    assert b[0, 3:6] == pytest.approx(moved[3:6], abs=1e-12)  # released with the air's velocity added
