@@ -150,15 +150,17 @@ def test_crosswind_release_weathervanes_into_the_wind(s6):
     ref = solve_ivp(rhs, (0.0, t_end), start, t_eval=r.time_s, rtol=1e-10, atol=1e-10, method="DOP853")
     err_fine, err_coarse = (float(np.max(np.abs(x.states[0] - ref.y.T))) for x in (r, coarse))
     assert err_fine <= 1e-5 and err_coarse <= 5e-4 and err_coarse / err_fine > 30.0
+    assert (f"{err_coarse:.1e}", f"{err_fine:.1e}") == ("3.1e-04", "4.8e-06")  # README, "Wind and turbulence"
     _, _, psi = euler_from_quaternion(r.states[0, :, 6:10])
     beta0 = math.atan2(5.0, math.hypot(start[3], start[5]))
     # closed-form limit: with the sideslip gone the nose points along the velocity relative to the
     # air, whose heading starts at atan(W / V) = beta0 (the side force turns it by 3 % in 3 s)
-    assert psi[-1] == pytest.approx(beta0, rel=0.05)
+    assert psi[-1] == pytest.approx(beta0, rel=0.03)
     air = np.array([_air_body(q, *uvw, 0.0, -5.0, 0.0) for q, uvw in zip(r.states[0, :, 6:10], r.states[0, :, 3:6])])
     beta = np.arcsin(air[:, 1] / np.linalg.norm(air, axis=1))
     assert beta[0] == pytest.approx(beta0, rel=1e-12)
     assert abs(beta[-1]) < 0.01 * beta0  # the sideslip has gone (0.083 rad to -1.3e-4 in 3 s)
+    assert (round(math.degrees(beta0), 2), round(math.degrees(beta[-1]), 3)) == (4.76, -0.008)  # README
 
 
 def test_simulate_six_dof_reports_the_wind():

@@ -36,4 +36,5 @@ def test_crosswind_6dof_example_drifts_with_the_air(tmp_path):
     k = int(np.argmin(np.abs(ds.time.values - tb)))
     assert ds.wind_y.values[k] * tb < ds.attrs["drift_at_crossing_m"] < ds.wind_y.values[0] * tb
     assert round(float(np.degrees(ds.psi.values[k])), 1) == 2.2  # the nose turned 2.2 deg to the right
+    assert round(float(ds.wind_y.values[k]), 2) == 6.19 and round(ds.attrs["beta_max_deg"], 3) == 0.003
     assert (tmp_path / "out" / "trajectory.png").is_file()
