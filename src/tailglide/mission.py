@@ -150,3 +150,19 @@ def uav_distance_m(time_s: np.ndarray, range_m: np.ndarray, height_m: np.ndarray
     dx = np.asarray(range_m, dtype=float) - uav_speed_m_s * t
     dh = np.asarray(height_m, dtype=float) - uav_altitude_m
     return np.hypot(dx, dh)
+
+
+def lateral_verdict(range_m, drift_m, *, zone_radius_m: float, chord_length_m: float,
+                    min_track_offset_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The 6-DOF additions to eq 5, at T_b (range and lateral drift y [m] there, NaN for a diverged
+    flight): ``(inside_footprint, away_from_track)``. Inside the footprint: the ground point
+    (x, y) within the hemisphere's base circle, (x - x_c)^2 + y^2 <= R^2 (x_c half the chord ahead
+    of the release, :func:`zone_centre_x_m`). Away from the track: |y| >= ``min_track_offset_m``
+    (the UAV flies along y = 0; 0 m: always). A flight in the vertical plane (y = 0) inside the
+    chord is inside the footprint, so with no drift and no margin the verdict is the paper's."""
+    x = np.asarray(range_m, dtype=float) - zone_centre_x_m(chord_length_m)
+    y = np.asarray(drift_m, dtype=float)
+    with np.errstate(invalid="ignore"):
+        inside = x * x + y * y <= zone_radius_m * zone_radius_m
+        away = np.abs(y) >= min_track_offset_m
+    return inside, away

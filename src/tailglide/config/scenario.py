@@ -167,6 +167,10 @@ class Mission(BaseModel):
     """UAV altitude H2 [m], 0 to 20000 and below ``zone_radius_m``."""
     uav_speed_m_s: Annotated[float, Field(ge=1, le=1000)] = 100.0
     """UAV speed V2 [m/s], 1 to 1000; the crossing time T_b = 2 sqrt(R^2 - H2^2) / V2 at most 3600 s."""
+    min_track_offset_m: Annotated[float, Field(ge=0, le=100000)] = 0.0
+    """6-DOF only: the least lateral distance |y| [m] of the decoy from the UAV's track at T_b for a
+    success (0: no margin); the 6-DOF verdict also asks the decoy to be inside the hemisphere's
+    footprint at T_b."""
 
     @model_validator(mode="after")
     def _uav_inside(self) -> "Mission":
@@ -233,7 +237,7 @@ class Dynamics(BaseModel):
 #: Keys that only the 6-DOF model flies (section, key): a 3-DOF scenario refuses them when not 0/None.
 SIX_DOF_KEYS = (("deployment", "sideslip_deg"), ("deployment", "bank_deg"), ("deployment", "roll_rate_deg_s"),
                 ("deployment", "yaw_rate_deg_s"), ("mass", "ix_kg_m2"), ("mass", "iz_kg_m2"),
-                ("mass", "ixz_kg_m2"))
+                ("mass", "ixz_kg_m2"), ("mission", "min_track_offset_m"))
 
 
 def _check_six_dof_keys(scenario: "Scenario") -> None:

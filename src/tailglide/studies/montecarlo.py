@@ -33,6 +33,7 @@ from tailglide.flight.integrate import STATUS_GROUND, integrate_batch
 from tailglide.flight.setup import prepare
 from tailglide.mission import evaluate, inside_hemisphere, time_inside_s, uav_distance_m
 from tailglide.progress import CancelCheck, Cancelled, Progress, check_callbacks, check_cancelled, report
+from tailglide.studies.montecarlo6 import PER_SAMPLE6, TRAJECTORIES6, fly_chunk6
 from tailglide.studies.montecarlo_store import IDENTITY_ATTRS, CampaignStore  # noqa: F401 (IDENTITY_ATTRS: public)
 from tailglide.studies.simulate import divergence_message
 from tailglide.studies.statistics import as_attributes, summarize
@@ -86,6 +87,8 @@ class Flight:
     deviations: Deviations
     mission: Mission
     wind: WindField = field(default_factory=WindField.calm)
+    model6: object | None = None            # a FlightModel6: the campaign flies the 6-DOF model
+    initial_state6: np.ndarray | None = None
 
 
 def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None = None) -> dict[str, np.ndarray]:
@@ -97,6 +100,8 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
     :func:`tailglide.flight.budget.check_budget`)."""
     if numba_threads:
         numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
+    if flight.model6 is not None:
+        return fly_chunk6(flight, start, stop)
     check_batch(stop - start, flight.t_end_s, flight.dt_s, flight.output_interval_s,
                 n_variables=15 if flight.wind.windy else 12,
                 names={"n_flights": "chunk size", "output_interval_s": "output interval"})
@@ -145,8 +150,10 @@ def _dataset(data: dict, time_s: np.ndarray, start: int, attrs: dict):
     import xarray as xr
 
     n = len(data["x"])
-    var = {k: (("sample", "time"), data[k], {"units": u, "long_name": ln}) for k, (u, ln) in TRAJECTORIES.items()}
-    var.update({k: ("sample", data[k], {"units": u, "long_name": ln}) for k, (u, ln) in PER_SAMPLE.items()})
+    var = {k: (("sample", "time"), data[k], {"units": u, "long_name": ln})
+           for k, (u, ln) in {**TRAJECTORIES, **TRAJECTORIES6}.items() if k in data}
+    var.update({k: ("sample", data[k], {"units": u, "long_name": ln})
+                for k, (u, ln) in {**PER_SAMPLE, **PER_SAMPLE6}.items() if k in data})
     sample = {"long_name": "flight index (draws from seed and index)"}
     coords = {"sample": ("sample", np.arange(start, start + n), sample),
               "time": ("time", time_s, {"units": "s", "long_name": "time since release"})}
@@ -194,22 +201,37 @@ def check_options(scenario: Scenario, n_samples, chunk_size, workers, output_int
 
 
 def refuse_six_dof(scenario: Scenario, command: str) -> None:
-    """Campaigns fly the 3-DOF model only (for now): say so for a 6-DOF scenario."""
+    """The deployment sweep flies the 3-DOF model only (for now): say so for a 6-DOF scenario."""
     if scenario.dynamics.model != "3dof":
         raise ScenarioError(f"dynamics.model = '{scenario.dynamics.model}': {command} flies the 3-DOF model only; "
-                            "allowed: dynamics.model = '3dof' (tailglide simulate flies a single 6-DOF flight)")
+                            "allowed: dynamics.model = '3dof' (tailglide simulate and tailglide montecarlo fly the "
+                            "6-DOF model)")
+
+
+def variable_names(scenario: Scenario) -> tuple[str, ...]:
+    """The (sample, time) and per-sample variables of the scenario's campaign file."""
+    names = (*TRAJECTORIES, *PER_SAMPLE)
+    return (*names, *TRAJECTORIES6, *PER_SAMPLE6) if scenario.dynamics.model == "6dof" else names
 
 
 def plan_campaign(scenario: Scenario, n_samples: int, output_interval_s: float, chunk_size: int) -> Plan:
     """Prepare the flight (aerodynamic table, step), fly the nominal sample, fix the identity and attributes."""
-    refuse_six_dof(scenario, "tailglide montecarlo")
-    setup, m = prepare(scenario), scenario.mission
+    m = scenario.mission
+    if scenario.dynamics.model == "6dof":
+        from tailglide.flight.setup6 import prepare6
+
+        setup6 = prepare6(scenario)
+        setup = replace(setup6.base, dt_s=setup6.dt_s)
+    else:
+        setup6, setup = None, prepare(scenario)
     # the whole campaign's steps and stored trajectories (float32), before anything is flown
     check_budget(scenario, setup.dt_s, n_flights=int(n_samples), output_interval_s=float(output_interval_s),
-                 n_variables=len(TRAJECTORIES), bytes_per_value=4, flights_key="-n (n_samples)",
+                 n_variables=len(TRAJECTORIES) + (len(TRAJECTORIES6) if setup6 is not None else 0),
+                 bytes_per_value=4, flights_key="-n (n_samples)",
                  output_key="--output-interval (output_interval_s)")
     flight = Flight(setup.model, setup.initial_state, setup.dt_s, scenario.t_end_s, float(output_interval_s),
-                    scenario.deviations, m, setup.wind)
+                    scenario.deviations, m, setup.wind, None if setup6 is None else setup6.model,
+                    None if setup6 is None else setup6.initial_state)
     identity = campaign_identity(scenario, n_samples, output_interval_s, setup.dt_s)
     fp = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:32]
     off = Deviations.model_validate({k: {"enabled": False}
@@ -355,7 +377,7 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
     plan = plan_campaign(scenario, n_samples, output_interval_s, chunk_size)
     store = None
     if out_dir is not None:
-        store = CampaignStore(Path(out_dir), plan.identity, plan.fingerprint, plan.time_s, (*TRAJECTORIES, *PER_SAMPLE))
+        store = CampaignStore(Path(out_dir), plan.identity, plan.fingerprint, plan.time_s, variable_names(scenario))
     done, ds = ({}, None) if store is None else store.open(resume, lambda text: report(progress, note=text))
     finished_before = ds is not None
     if ds is None:

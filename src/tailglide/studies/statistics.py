@@ -23,6 +23,7 @@ QUANTITIES = {
     "height_at_crossing_m": "height at T_b",
     "time_inside_zone_s": "time inside hemisphere",
     "uav_distance_at_crossing_m": "distance to UAV at T_b",
+    "drift_at_crossing_m": "lateral drift at T_b",  # 6-DOF campaigns only
 }
 #: Per-sample 0/1 flags summarised as probabilities: name -> label.
 PROBABILITIES = {
@@ -30,6 +31,8 @@ PROBABILITIES = {
     "above_ground": "above ground at T_b",
     "inside_chord": "inside zone chord",
     "below_release": "not above the release height at T_b",
+    "inside_footprint": "inside the hemisphere's footprint at T_b",  # 6-DOF campaigns only
+    "away_from_track": "at least min_track_offset_m from the UAV's track at T_b",
 }
 
 
