@@ -38,3 +38,24 @@ def test_crosswind_6dof_example_drifts_with_the_air(tmp_path):
     assert round(float(np.degrees(ds.psi.values[k])), 1) == 2.2  # the nose turned 2.2 deg to the right
     assert round(float(ds.wind_y.values[k]), 2) == 6.19 and round(ds.attrs["beta_max_deg"], 3) == 0.003
     assert (tmp_path / "out" / "trajectory.png").is_file()
+
+
+def test_crosswind_6dof_campaign_through_the_cli(tmp_path):
+    """``tailglide montecarlo examples/crosswind_6dof.toml -n 10000``: the README's drift
+    statistics and P(success) with the 50 m track margin (from statistics.json)."""
+    import json
+
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    p = _console("montecarlo", "examples/crosswind_6dof.toml", "-n", "10000", "--out", "mc", "--scheduler",
+                 "inprocess", cwd=tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    stats = json.loads((tmp_path / "mc" / "statistics.json").read_text())
+    drift = stats["quantities"]["drift_at_crossing_m"]
+    assert [round(drift[k], 2) for k in ("mean", "std", "p5", "p95")] == [76.21, 18.28, 46.19, 106.62]
+    ok = stats["probabilities"]["mission_success"]
+    assert (round(ok["probability"], 4), round(ok["wilson_low"], 4), round(ok["wilson_high"], 4)) == (
+        0.9232, 0.9178, 0.9283)
+    assert stats["probabilities"]["inside_footprint"]["successes"] == 10000
+    ds = xr.open_dataset(tmp_path / "mc" / "montecarlo.nc")
+    assert ds.y.attrs["units"] == "m" and ds.drift_at_crossing_m.attrs["units"] == "m"
+    assert (tmp_path / "mc" / "footprint.png").is_file()

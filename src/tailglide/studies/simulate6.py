@@ -18,7 +18,7 @@ from tailglide.flight.dynamics6 import STATE_NAMES, air_state, euler_from_quater
 from tailglide.flight.integrate import DIVERGENCE_ENERGY_RATIO, STATUS_DIVERGED, STATUS_GROUND, BatchResult
 from tailglide.flight.integrate6 import _air_body, integrate_batch6
 from tailglide.flight.setup6 import FlightSetup6, prepare6
-from tailglide.mission import evaluate, values_at
+from tailglide.mission import evaluate, lateral_verdict, values_at
 from tailglide.studies.wind_report import WIND_VARIABLES, wind_summary, wind_variables
 
 #: Output variables: name -> (units, long name).
@@ -132,6 +132,9 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
     )
     landed = bool(stop[0] < crossing - 1e-9)
     drift = float(final[0, 1]) if landed else float(values_at(result.time_s, states[None, :, 1], crossing)[0])
+    footprint, away = (bool(a[0]) and not result.diverged[index] for a in lateral_verdict(
+        verdict.range_m, np.array([drift]), zone_radius_m=mission.zone_radius_m, chord_length_m=mission.chord_length_m,
+        min_track_offset_m=mission.min_track_offset_m))
     ds = xr.Dataset(
         {name: ("time", data[name], {"units": u, "long_name": ln}) for name, (u, ln) in variables.items()},
         coords={"time": ("time", result.time_s, {"units": "s", "long_name": "time since release"})},
@@ -151,7 +154,8 @@ def trajectory_dataset6(setup: FlightSetup6, result: BatchResult, index: int):
         drift_at_crossing_m=drift, drift_at_ground_m=float(final[0, 1]) if ground else math.nan,
         min_airspeed_m_s=float(finite_speed.min()) if finite_speed.size else math.nan,
         above_ground=int(verdict.above_ground[0]), inside_chord=int(verdict.inside_chord[0]),
-        below_release=int(verdict.below_release[0]), mission_success=int(verdict.success[0]),
+        below_release=int(verdict.below_release[0]), inside_footprint=int(footprint), away_from_track=int(away),
+        mission_success=int(bool(verdict.success[0]) and footprint and away),
         stop_time_s=float(stop[0]), reached_ground=int(ground),
         diverged=int(result.status[index] == STATUS_DIVERGED),
         impact_time_s=float(stop[0]) if ground else math.nan,

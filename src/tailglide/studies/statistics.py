@@ -80,6 +80,8 @@ def summarize(ds, confidence: float = CONFIDENCE) -> dict:
     for name, label in PROBABILITIES.items():
         if name not in ds:
             continue
+        if name == "mission_success" and "inside_footprint" in ds:  # a 6-DOF campaign's verdict
+            label = "every constraint (eq 5, footprint, track margin)"
         k = int(np.count_nonzero(np.asarray(ds[name].values)[~diverged]))
         lo, hi = wilson_interval(k, n, confidence)
         out["probabilities"][name] = {"label": label, "successes": k, "probability": k / n, "wilson_low": lo,
