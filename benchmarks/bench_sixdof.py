@@ -2,6 +2,7 @@
 
     python benchmarks/bench_sixdof.py            # 2,000 flights of the baseline, 10 s
     python benchmarks/bench_sixdof.py --quick    # 200 flights
+    python benchmarks/bench_sixdof.py --quick --wind   # both in a power-law wind, turbulence and a gust
 
 Both models fly the paper's baseline (built-in aerodynamics, the lattice's lateral derivatives),
 the same batch of N releases with +-2 % CL/CD scaling and process noise on, at the same step and
@@ -10,7 +11,8 @@ path), the best of 5 interleaved timings each after a warm-up call (compilation 
 Printed: time per sample-step of each model and the ratio 6-DOF / 3-DOF (issue target: at most
 ~2.5). The 6-DOF flights are
 symmetric (no sideslip, wings level), so both models fly the same trajectories and the same
-number of steps.
+number of steps. With ``--wind`` both fly a 5 m/s power-law wind with a crosswind, moderate
+Dryden turbulence and a 1-cosine gust (the 6-DOF flights with v_g, so they leave the plane).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="200 flights instead of 2,000")
     parser.add_argument("--samples", type=int, default=None)
+    parser.add_argument("--wind", action="store_true", help="fly a power-law wind, moderate turbulence, a gust")
     parser.add_argument("--repeat", type=int, default=5, help="interleaved timings of each model; the best is kept")
     args = parser.parse_args()
     n = args.samples or (200 if args.quick else 2000)
@@ -48,9 +51,16 @@ def main() -> None:
                                np.ones(n), np.zeros(n)])
     kw = dict(t_end_s=t_end, dt_s=dt, output_interval_s=0.05, factors=factors, noise_sigma_m_s_sqrt_s=(0.1, 0.1),
               noise_keys=np.arange(n, dtype=np.uint64))
+    if args.wind:
+        from tailglide.wind import Gust, SteadyWind, WindField
+        from tailglide.wind.dryden import severity_w20_m_s
+
+        kw["wind"] = WindField.build(SteadyWind(profile="power", speed_m_s=5.0, direction_rad=math.radians(200.0)),
+                                     w20_m_s=severity_w20_m_s("moderate"), gust=Gust(3.0, 60.0, 3.0, speed_m_s=60.0))
     y3 = np.repeat(base.initial_state[None], n, 0)
     y6 = np.repeat(s6.initial_state[None], n, 0)
-    print(f"baseline, {n} flights x {n_steps} steps (dt = {dt * 1e3:.3f} ms), {numba.get_num_threads()} threads")
+    where = " in wind" if args.wind else ""
+    print(f"baseline{where}, {n} flights x {n_steps} steps (dt = {dt * 1e3:.3f} ms), {numba.get_num_threads()} threads")
     for label, threads in (("thread pool", None), ("calling thread", 1)):
         saved = (integrate.numba.get_num_threads, integrate6.numba.get_num_threads)
         if threads == 1:  # a batch at least the pool's size runs on the pool; force the serial kernels

@@ -269,7 +269,9 @@ def _fly6(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W, prof
                 wind_out[i, k, 0], wind_out[i, k, 1], wind_out[i, k, 2] = _wind(W, prof, t_out[k], row[0], row[2], kc,
                                                                                 ks, g0, g1, s)
             k += 1
-        ua, va, wa = _air_body(quat1, z1[3], z1[4], z1[5], wx1, wy1, wh1)
+        ua, wa = z1[3], z1[5]
+        if windy:
+            ua, _, wa = _air_body(quat1, z1[3], z1[4], z1[5], wx1, wy1, wh1)
         a = abs(math.atan2(wa, ua))
         if a > amax:
             amax = a
