@@ -89,3 +89,22 @@ def test_sweep_still_refuses_six_dof():
 
     with pytest.raises(ScenarioError, match="3-DOF model only"):
         run_study(Scenario(dynamics={"model": "6dof"}), paper_studies()["posture"])
+
+
+def test_cli_montecarlo_flies_a_small_six_dof_campaign(tmp_path):
+    """``tailglide montecarlo`` on a 6-DOF scenario through the real CLI (Typer runner): exit 0, the
+    campaign file with the drift."""
+    import xarray as xr
+    from typer.testing import CliRunner
+
+    from tailglide.cli import app
+
+    scenario = tmp_path / "six.toml"
+    scenario.write_text('name = "six"\n[dynamics]\nmodel = "6dof"\n[environment.wind]\nspeed_m_s = 4.0\n'
+                        'direction_deg = 90.0\n')
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["montecarlo", str(scenario), "-n", "4", "-o", str(out), "--scheduler",
+                                      "inprocess"])
+    assert result.exit_code == 0, result.output
+    ds = xr.open_dataset(out / "montecarlo.nc")
+    assert ds.sizes["sample"] == 4 and np.all(ds.drift_at_crossing_m.values < -20.0)  # about -4 m/s x 10 s, spread by the wind deviations

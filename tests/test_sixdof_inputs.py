@@ -136,8 +136,9 @@ def test_stability_reports_the_lateral_modes_through_the_cli():
     assert data["dutch_roll"]["oscillatory"] is True
 
 
-@pytest.mark.parametrize("command", [["montecarlo", "-n", "4"], ["sweep"]])
-def test_campaigns_refuse_the_six_dof_model_and_write_nothing(tmp_path, command):
+@pytest.mark.parametrize("command", [["sweep"]])
+def test_sweep_refuses_the_six_dof_model_and_writes_nothing(tmp_path, command):
+    """The deployment sweep flies the 3-DOF model only (montecarlo flies 6-DOF: test_sixdof_campaign)."""
     scenario = tmp_path / "six.toml"
     scenario.write_text('name = "six"\n[dynamics]\nmodel = "6dof"\n')
     out = tmp_path / "out"

@@ -169,8 +169,8 @@ class Mission(BaseModel):
     """UAV speed V2 [m/s], 1 to 1000; the crossing time T_b = 2 sqrt(R^2 - H2^2) / V2 at most 3600 s."""
     min_track_offset_m: Annotated[float, Field(ge=0, le=100000)] = 0.0
     """6-DOF only: the least lateral distance |y| [m] of the decoy from the UAV's track at T_b for a
-    success (0: no margin); the 6-DOF verdict also asks the decoy to be inside the hemisphere's
-    footprint at T_b."""
+    success, 0 to 100000 (0: no margin); the 6-DOF verdict also asks the decoy to be inside the
+    hemisphere's footprint at T_b."""
 
     @model_validator(mode="after")
     def _uav_inside(self) -> "Mission":
