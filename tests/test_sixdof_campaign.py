@@ -107,4 +107,4 @@ def test_cli_montecarlo_flies_a_small_six_dof_campaign(tmp_path):
                                       "inprocess"])
     assert result.exit_code == 0, result.output
     ds = xr.open_dataset(out / "montecarlo.nc")
-    assert ds.sizes["sample"] == 4 and np.all(ds.drift_at_crossing_m.values < -20.0)  # about -4 m/s x 10 s, spread by the wind deviations
+    assert ds.sizes["sample"] == 4 and np.all(ds.drift_at_crossing_m.values < -20.0)  # ~ -4 m/s x 10 s
