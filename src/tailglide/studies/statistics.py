@@ -23,6 +23,7 @@ QUANTITIES = {
     "height_at_crossing_m": "height at T_b",
     "time_inside_zone_s": "time inside hemisphere",
     "uav_distance_at_crossing_m": "distance to UAV at T_b",
+    "drift_at_crossing_m": "lateral drift at T_b",  # 6-DOF campaigns only
 }
 #: Per-sample 0/1 flags summarised as probabilities: name -> label.
 PROBABILITIES = {
@@ -30,6 +31,8 @@ PROBABILITIES = {
     "above_ground": "above ground at T_b",
     "inside_chord": "inside zone chord",
     "below_release": "not above the release height at T_b",
+    "inside_footprint": "inside the hemisphere's footprint at T_b",  # 6-DOF campaigns only
+    "away_from_track": "at least min_track_offset_m from the UAV's track at T_b",
 }
 
 
@@ -77,6 +80,8 @@ def summarize(ds, confidence: float = CONFIDENCE) -> dict:
     for name, label in PROBABILITIES.items():
         if name not in ds:
             continue
+        if name == "mission_success" and "inside_footprint" in ds:  # a 6-DOF campaign's verdict
+            label = "every constraint (eq 5, footprint, track margin)"
         k = int(np.count_nonzero(np.asarray(ds[name].values)[~diverged]))
         lo, hi = wilson_interval(k, n, confidence)
         out["probabilities"][name] = {"label": label, "successes": k, "probability": k / n, "wilson_low": lo,
