@@ -49,7 +49,7 @@ from tailglide.flight.dynamics import (
     P_R0,
 )
 from tailglide.flight.fastmath import atan2, log10_split, normal_block, split_exponent
-from tailglide.flight.rk4 import DIVERGENCE_ENERGY_RATIO, STATUS_DIVERGED, STATUS_FLYING, STATUS_GROUND
+from tailglide.flight.rk4 import DIVERGENCE_ENERGY_RATIO, STATUS_DIVERGED, STATUS_FLYING, STATUS_GROUND, ground_fraction
 from tailglide.flight.rk4 import _hermite as hermite
 
 #: Samples per block: 128 measured best on this machine's AVX2 lanes (64: -10 %, 256: same).
@@ -362,14 +362,7 @@ def _fly_block(i0, i1, y0, t_out, dt, n_steps, P, coef, air, factors, noise, key
                 AMAX[k] = AMAX[k]
                 continue
             if Y1[5, k] < 0.0 and Y[5, k] >= 0.0:
-                lo, hi = 0.0, 1.0
-                for _ in range(42):
-                    mid = 0.5 * (lo + hi)
-                    if hermite(Y[5, k], F[5, k], Y1[5, k], F1[5, k], dt, mid) >= 0.0:
-                        lo = mid
-                    else:
-                        hi = mid
-                s_end = 0.5 * (lo + hi)
+                s_end = ground_fraction(Y[5, k], F[5, k], Y1[5, k], F1[5, k], dt)
                 t_end = t + s_end * dt
                 kk = kout
                 while kk < n_out and t_out[kk] <= t_end + 1e-9 * dt:

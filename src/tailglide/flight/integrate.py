@@ -46,7 +46,6 @@ from numba import njit, prange
 
 from tailglide import numba_cache  # noqa: F401  (registers the cache key over every kernel file)
 from tailglide.flight import block
-from tailglide.flight.budget import check_batch
 from tailglide.flight.dynamics import P_G, P_INV_IY, P_INV_MASS, FlightModel, derivatives_air
 from tailglide.flight.rk4 import (  # noqa: F401  (STATE_NAMES and the statuses: re-exported)
     DIVERGENCE_ENERGY_RATIO,
@@ -57,6 +56,9 @@ from tailglide.flight.rk4 import (  # noqa: F401  (STATE_NAMES and the statuses:
     _diverged,
     _hermite,
     _rotate,
+    ground_fraction,
+    per_flight_inputs,
+    time_grid,
 )
 from tailglide.wind import dryden
 from tailglide.wind.field import W_GUST, W_PROFILE, W_TURB, WindField, wind_vector
@@ -208,14 +210,7 @@ def _fly_sample(i, y0, t_out, dt, n_steps, P, coef, air, factors, noise, keys, W
         s_end = 1.0
         landed = y1[5] < 0.0 and y[5] >= 0.0
         if landed:
-            lo, hi = 0.0, 1.0
-            for _ in range(42):
-                mid = 0.5 * (lo + hi)
-                if _hermite(y[5], f[5], y1[5], f1[5], dt, mid) >= 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            s_end = 0.5 * (lo + hi)
+            s_end = ground_fraction(y[5], f[5], y1[5], f1[5], dt)
         t_end = t + s_end * dt
         while k < n_out and t_out[k] <= t_end + 1e-9 * dt:  # 1e-12 dt was below the rounding of t
             s = (t_out[k] - t) / dt
@@ -335,37 +330,9 @@ def integrate_batch(
     n = y0.shape[0]
     if y0.shape[1] != 6:
         raise ValueError(f"initial_states: shape {y0.shape}; allowed: (N, 6)")
-    for name, value in (("t_end_s", t_end_s), ("dt_s", dt_s), ("output_interval_s", output_interval_s)):
-        if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} = {value!r}: allowed: a finite value > 0")
-    check_batch(n, t_end_s, dt_s, output_interval_s)  # before anything is allocated
-    n_steps = int(math.ceil(t_end_s / dt_s - 1e-9))
-    dt = t_end_s / n_steps  # land exactly on t_end
-    n_out = int(math.floor(t_end_s / output_interval_s + 1e-9)) + 1
-    t_out = np.arange(n_out) * output_interval_s
-    if t_out[-1] < t_end_s - 1e-9 * t_end_s:
-        t_out = np.append(t_out, t_end_s)
-    if factors is None:
-        fac = np.ones((n, 4))
-        fac[:, 3] = 0.0
-    else:
-        fac = np.ascontiguousarray(factors, dtype=float)
-    if fac.shape != (n, 4):
-        raise ValueError(f"factors: shape {fac.shape}; allowed: ({n}, 4)")
-    noise = np.asarray(noise_sigma_m_s_sqrt_s, dtype=float).reshape(2)
-    if np.any(noise < 0) or not np.all(np.isfinite(noise)):
-        raise ValueError(f"noise_sigma_m_s_sqrt_s = {tuple(noise)}: allowed: finite values >= 0")
-    if noise_keys is None:
-        if np.any(noise > 0):
-            raise ValueError("noise_keys: required when process noise is on")
-        noise_keys = np.zeros(n, dtype=np.uint64)
-    keys = np.ascontiguousarray(noise_keys, dtype=np.uint64)
-    if keys.shape != (n,):
-        raise ValueError(f"noise_keys: shape {keys.shape}; allowed: ({n},)")
+    n_steps, dt, t_out = time_grid(n, t_end_s, dt_s, output_interval_s)
+    fac, noise, keys, wf = per_flight_inputs(n, factors, noise_sigma_m_s_sqrt_s, noise_keys, wind_factors)
     wind = wind if wind is not None else WindField.calm()
-    wf = np.tile([1.0, 0.0], (n, 1)) if wind_factors is None else np.ascontiguousarray(wind_factors, dtype=float)
-    if wf.shape != (n, 2):
-        raise ValueError(f"wind_factors: shape {wf.shape}; allowed: ({n}, 2)")
     wind_out = np.empty((n, t_out.size if record_wind and wind.windy else 0, 3))
     states = np.empty((n, t_out.size, 6))
     final = np.empty((n, 6))
