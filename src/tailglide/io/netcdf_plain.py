@@ -25,7 +25,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["plain_netcdf_bytes"]
+__all__ = ["global_attributes", "is_plain", "plain_netcdf_bytes", "write_layout"]
 
 _KINDS = "fiu"  # float, signed and unsigned integers
 _ENCODING_KEYS = {"dtype", "zlib", "compression", "complevel", "chunksizes", "shuffle", "fletcher32", "_FillValue",
@@ -57,7 +57,7 @@ def _attributes(attrs: dict) -> dict | None:
     return out
 
 
-def _plain(ds) -> bool:
+def is_plain(ds) -> bool:
     """Whether every part of ``ds`` is one this writer takes."""
     if set(ds.coords) - set(ds.dims):  # non-index coordinates need the "coordinates" attribute
         return False
@@ -72,29 +72,61 @@ def _plain(ds) -> bool:
     return _attributes(ds.attrs) is not None
 
 
+def write_layout(f, ds, *, sizes: dict | None = None, coords: dict | None = None) -> dict:
+    """Create ``ds``'s dimensions, variables and variable attributes in the open h5py file ``f``, in
+    the order netCDF-C and h5netcdf use; the global attributes are left to the caller (written last,
+    so that nothing before them depends on their size). Returns ``{name: dataset}``.
+
+    Every variable other than a coordinate is contiguous, its space allocated at creation and never
+    filled. With ``sizes`` the variables are laid out but not written (``sizes`` overrides ``ds``'s
+    dimension lengths, ``coords`` gives those dimensions' coordinate values), for
+    :mod:`tailglide.io.netcdf_regions` to write by region."""
+    import h5py
+
+    out, scales = {}, {}
+    for dim_id, dim in enumerate(ds.dims):
+        var = ds.variables[dim]
+        values = (coords or {}).get(dim, var.values)
+        scale = f.create_dataset(dim, data=np.require(values, requirements="C"), track_order=True)
+        scale.make_scale(dim)
+        scale.attrs["_Netcdf4Dimid"] = np.int32(dim_id)
+        scale.attrs.update(_attributes(var.attrs))
+        scales[dim] = out[dim] = scale
+    for name, var in ds.variables.items():
+        if name in scales:
+            continue
+        # allocated at creation and never filled: the same header whether the values are written
+        # now or later by region, so both give the same bytes
+        dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+        dcpl.set_alloc_time(h5py.h5d.ALLOC_TIME_EARLY)
+        shape = tuple((sizes or {}).get(d, n) for d, n in zip(var.dims, var.shape))
+        data = f.create_dataset(name, shape, var.dtype, dcpl=dcpl, fill_time="never", track_order=True)
+        if sizes is None and var.size:
+            data[...] = np.require(var.values, requirements="C")
+        for axis, dim in enumerate(var.dims):
+            data.dims[axis].attach_scale(scales[dim])
+        data.attrs.update(_attributes(var.attrs))
+        out[name] = data
+    return out
+
+
+def global_attributes(attrs: dict) -> dict:
+    """``attrs`` as the writer stores them (ValueError for one it does not take)."""
+    out = _attributes(attrs)
+    if out is None:
+        raise ValueError("attributes: allowed: strings, numbers and 1-D numeric arrays under string names")
+    return out
+
+
 def plain_netcdf_bytes(ds) -> memoryview | None:
     """``ds`` as NetCDF-4 file contents written with h5py (a read-only view of the in-memory file:
     no copy of a result that can be 150 MB), or None if ``ds`` is not plain (see above)."""
-    if not _plain(ds):
+    if not is_plain(ds):
         return None
     import h5py
 
     buffer = io.BytesIO()
     with h5py.File(buffer, "w", track_order=True) as f:
-        scales = {}
-        for dim_id, dim in enumerate(ds.dims):
-            var = ds.variables[dim]
-            scale = f.create_dataset(dim, data=np.require(var.values, requirements='C'), track_order=True)
-            scale.make_scale(dim)
-            scale.attrs["_Netcdf4Dimid"] = np.int32(dim_id)
-            scale.attrs.update(_attributes(var.attrs))
-            scales[dim] = scale
-        for name, var in ds.variables.items():
-            if name in scales:
-                continue
-            data = f.create_dataset(name, data=np.require(var.values, requirements='C'), track_order=True)
-            for axis, dim in enumerate(var.dims):
-                data.dims[axis].attach_scale(scales[dim])
-            data.attrs.update(_attributes(var.attrs))
+        write_layout(f, ds)
         f.attrs.update(_attributes(ds.attrs))
     return buffer.getbuffer().toreadonly()

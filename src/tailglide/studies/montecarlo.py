@@ -36,7 +36,11 @@ from tailglide.mission import evaluate, zone_centre_x_m
 from tailglide.mission_kernel import chunk_outputs
 from tailglide.progress import CancelCheck, Cancelled, Progress, check_callbacks, check_cancelled, report
 from tailglide.studies.montecarlo6 import PER_SAMPLE6, TRAJECTORIES6, fly_chunk6, lateral_attributes
-from tailglide.studies.montecarlo_store import IDENTITY_ATTRS, CampaignStore  # noqa: F401 (IDENTITY_ATTRS: public)
+from tailglide.studies.montecarlo_store import (
+    IDENTITY_ATTRS,  # noqa: F401 (public)
+    CampaignStore,
+    FinalByRegion,
+)
 from tailglide.studies.simulate import divergence_message
 from tailglide.studies.statistics import as_attributes, summarize
 from tailglide.wind import WindField
@@ -307,18 +311,30 @@ def _chunk_source(stack: contextlib.ExitStack, plan: Plan, ranges, scheduler, wo
 
 
 def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_args: tuple, *,
-                 progress: Progress | None, cancelled: CancelCheck | None, on_chunk) -> dict:
+                 progress: Progress | None, cancelled: CancelCheck | None, on_chunk,
+                 regions: FinalByRegion | None = None) -> dict:
     """Fly the chunks that ``done`` lacks, storing each as it finishes; ``done`` complete.
 
-    In process, a chunk's file is written on a writer thread while the next chunk flies: the write
-    is mostly waiting for the disk (fsync, ~50 ms per 10,000 flights), which then hides behind the
-    integrator. ``on_chunk`` follows each chunk's write, so in process it comes one chunk late
-    (after the next chunk is flown); the progress and the cancel check follow each flown chunk. An
-    interruption waits for the write under way, so every flown chunk is kept. On Dask the main
-    process is idle while the workers fly, and writes each chunk as it arrives."""
+    Each chunk goes to its chunk file (the resume insurance) and then into ``regions`` (the result
+    file written by region; chunks already on disk are written into it first). In process this is
+    done on a writer thread while the next chunk flies: the writes are mostly the copy into the
+    page cache and the wait for the disk, which then hide behind the integrator. ``on_chunk``
+    follows each chunk's write, so in process it comes one chunk late (after the next chunk is
+    flown); the progress and the cancel check follow each flown chunk. An interruption waits for
+    the write under way, so every flown chunk is kept. On Dask the main process is idle while the
+    workers fly, and writes each chunk as it arrives."""
     ranges = _todo(done, plan.n_samples, plan.chunk_size)
     flights = sum(stop - start for start, (stop, _) in done.items())
     pipelined = store is not None and source_args[0] == "inprocess"
+
+    def keep(ds, start: int, stop: int) -> None:
+        store.store_chunk(ds, start, stop)
+        if regions is not None:
+            regions.write_chunk(ds, start)
+
+    if regions is not None:
+        for start, (_, arrays) in sorted(done.items()):
+            regions.write_chunk(plan.chunk_dataset(arrays, start), start)
     with contextlib.ExitStack() as stack:
         chunks = _chunk_source(stack, plan, ranges, *source_args)
         writer = stack.enter_context(ThreadPoolExecutor(1, "tailglide-chunk-writer")) if pipelined else None
@@ -338,11 +354,11 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
             for start, stop, data in stack.enter_context(contextlib.closing(chunks)):
                 ds = plan.chunk_dataset(data, start) if store is not None else None
                 if writer is not None:  # in process: settle the chunk written while this one flew
-                    pending.append((writer.submit(store.store_chunk, ds, start, stop), start, stop))
+                    pending.append((writer.submit(keep, ds, start, stop), start, stop))
                     settle(1)
                 else:
                     if store is not None:
-                        store.store_chunk(ds, start, stop)
+                        keep(ds, start, stop)
                     if on_chunk is not None:
                         on_chunk(start, stop)
                 done[start], flights = (stop, data), flights + stop - start
@@ -425,15 +441,20 @@ def run_campaign(scenario: Scenario, n_samples: int, *, out_dir: str | Path | No
         store = CampaignStore(Path(out_dir), plan.identity, plan.fingerprint, plan.time_s, variable_names(scenario))
     done, ds = ({}, None) if store is None else store.open(resume, lambda text: report(progress, note=text))
     finished_before = ds is not None
-    if ds is None:
-        # in process, the trajectories go straight into the campaign's arrays (no concatenation)
-        into = None
-        if scheduler == "inprocess" and plan.flight.model6 is None:
-            into = {k: np.empty((plan.n_samples, plan.time_s.size), dtype=np.float32) for k in TRAJECTORIES}
-        source_args = (scheduler, workers, numba_threads, connect_timeout_s, into)
-        done = _fly_missing(plan, done, store, source_args, progress=progress, cancelled=cancelled, on_chunk=on_chunk)
-        ds, stats = _assemble(plan, done, into)
-    if store is not None:
-        store.finish(ds, summarize(ds) if finished_before else stats, keep_chunks=keep_chunks,
-                     write_final=not finished_before)
+    with contextlib.ExitStack() as stack:
+        regions = None
+        if ds is None:
+            # in process, the trajectories go straight into the campaign's arrays (no concatenation)
+            into = None
+            if scheduler == "inprocess" and plan.flight.model6 is None:
+                into = {k: np.empty((plan.n_samples, plan.time_s.size), dtype=np.float32) for k in TRAJECTORIES}
+            if store is not None:
+                regions = stack.enter_context(store.final_by_region(plan.attrs))
+            source_args = (scheduler, workers, numba_threads, connect_timeout_s, into)
+            done = _fly_missing(plan, done, store, source_args, progress=progress, cancelled=cancelled,
+                                on_chunk=on_chunk, regions=regions)
+            ds, stats = _assemble(plan, done, into)
+        if store is not None:
+            store.finish(ds, summarize(ds) if finished_before else stats, keep_chunks=keep_chunks,
+                         write_final=not finished_before, regions=regions)
     return ds

@@ -65,9 +65,13 @@ def save_chunk(ds, path: Path) -> None:
     save_netcdf(ds, path)
 
 
-def save_final(ds, path: Path) -> None:
-    """``montecarlo.nc``, atomically."""
-    save_netcdf(ds, path)
+def save_final(ds, path: Path, regions: "FinalByRegion | None" = None) -> None:
+    """``montecarlo.nc``, atomically: the file written by region during the campaign when it holds
+    every flight (its attributes, with the statistics, written now), else ``ds`` written whole."""
+    if regions is not None and regions.complete():
+        regions.commit(ds.attrs)
+    else:
+        save_netcdf(ds, path)
 
 
 def write_statistics(stats: dict, path: Path) -> None:
@@ -84,6 +88,40 @@ def write_manifest(path: Path, status: str, fingerprint: str, identity: dict) ->
 def remove_chunks(chunk_dir: Path) -> None:
     """The chunk files, once ``montecarlo.nc`` holds everything they did."""
     shutil.rmtree(chunk_dir, ignore_errors=True)
+
+
+class FinalByRegion:
+    """``montecarlo.nc`` written chunk by chunk while the campaign flies (a
+    :class:`tailglide.io.netcdf_regions.RegionFile`, laid out from the first chunk), so that the
+    result file is not written at the end; committed by :func:`save_final`. Discarded, and the
+    target untouched, when the campaign stops before (use as a context manager)."""
+
+    def __init__(self, path: Path, n_samples: int, attrs: dict) -> None:
+        self.path, self.n_samples, self.attrs = path, int(n_samples), attrs
+        self._file = None
+
+    def write_chunk(self, ds, start: int) -> None:
+        """The rows of chunk Dataset ``ds`` (flights ``start..``)."""
+        from tailglide.io.netcdf_regions import RegionFile
+
+        if self._file is None:
+            n = self.n_samples
+            self._file = RegionFile(self.path, ds, {"sample": n}, {"sample": np.arange(n)}, self.attrs)
+        for name in self._file.variables:
+            self._file.write(name, start, ds[name].values)
+
+    def complete(self) -> bool:
+        return self._file is not None and self._file.complete()
+
+    def commit(self, attrs: dict) -> None:
+        self._file.commit(attrs)
+
+    def __enter__(self) -> "FinalByRegion":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._file is not None:
+            self._file.discard()  # a no-op once committed
 
 
 @dataclass
@@ -192,11 +230,17 @@ class CampaignStore:
     def store_chunk(self, ds, start: int, stop: int) -> None:
         save_chunk(ds, self.chunk_dir / f"chunk_{start}_{stop}.nc")
 
-    def finish(self, ds, stats: dict, *, keep_chunks: bool, write_final: bool) -> None:
-        """Every last step that is missing: the result file, the statistics, the clean-up, the status
-        (a campaign found complete, whose chunks were kept, keeps them)."""
+    def final_by_region(self, attrs: dict) -> FinalByRegion:
+        """The result file, to be written chunk by chunk (see :class:`FinalByRegion`)."""
+        return FinalByRegion(self.final, self.identity["n_samples"], attrs)
+
+    def finish(self, ds, stats: dict, *, keep_chunks: bool, write_final: bool,
+               regions: FinalByRegion | None = None) -> None:
+        """Every last step that is missing: the result file (from ``regions`` when they hold every
+        flight), the statistics, the clean-up, the status (a campaign found complete, whose chunks
+        were kept, keeps them)."""
         if write_final:
-            save_final(ds, self.final)
+            save_final(ds, self.final, regions)
         write_statistics(stats, self.statistics)
         done_before = not write_final and self.previous_status == "complete"
         if not keep_chunks and not done_before and self.chunk_dir.exists():

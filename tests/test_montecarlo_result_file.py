@@ -1,0 +1,104 @@
+"""``montecarlo.nc`` written by region while the campaign flies (studies.montecarlo_store.FinalByRegion
+over io.netcdf_regions.RegionFile), against the reference of the whole Dataset written at once:
+the file must be the very bytes ``plain_netcdf_bytes`` gives for the Dataset the campaign returns,
+in process, on Dask and after a resume; a campaign that stops leaves no result and no staging file."""
+
+from __future__ import annotations
+
+import errno
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tailglide import Scenario
+from tailglide.errors import OutputError
+from tailglide.io.netcdf_plain import plain_netcdf_bytes
+from tailglide.io.netcdf_regions import RegionFile
+from tailglide.progress import Cancelled
+from tailglide.studies import montecarlo_store
+from tailglide.studies.montecarlo import run_campaign
+
+N, CHUNK = 40, 20
+SCENARIO = Scenario(name="mc_region_test")
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("TAILGLIDE_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+def _commits(monkeypatch) -> list:
+    """Spy on RegionFile.commit: a campaign that wrote its result by region calls it once."""
+    calls, real = [], RegionFile.commit
+
+    def spy(self, attrs):
+        calls.append(self.path.name)
+        return real(self, attrs)
+
+    monkeypatch.setattr(RegionFile, "commit", spy)
+    return calls
+
+
+def _files(out: Path) -> list[str]:
+    return sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+
+
+@pytest.mark.parametrize("kw", [dict(scheduler="inprocess"), dict(scheduler="local", workers=2)],
+                         ids=["inprocess", "dask"])
+def test_the_result_is_the_bytes_of_the_returned_dataset(tmp_path, monkeypatch, kw):
+    commits = _commits(monkeypatch)
+    ds = run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, **kw)
+    assert commits == ["montecarlo.nc"]
+    assert (tmp_path / "montecarlo.nc").read_bytes() == bytes(plain_netcdf_bytes(ds))
+    assert _files(tmp_path) == ["campaign.json", "montecarlo.nc", "statistics.json"]
+
+
+def test_a_resumed_campaign_writes_its_chunks_from_disk_into_the_result(tmp_path, monkeypatch):
+    whole = run_campaign(SCENARIO, N, chunk_size=CHUNK, scheduler="inprocess")
+    events = []
+    with pytest.raises(Cancelled):
+        run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess",
+                     progress=events.append, cancelled=lambda: bool(events) and events[-1].done >= CHUNK)
+    # stopped: the first chunk kept, no result and no staging file of it
+    assert _files(tmp_path) == ["campaign.json", "chunks", "chunks/chunk_0_20.nc"]
+    commits = _commits(monkeypatch)
+    ds = run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess", resume=True)
+    assert commits == ["montecarlo.nc"]
+    for name in ds.data_vars:
+        np.testing.assert_array_equal(ds[name].values, whole[name].values)
+    assert (tmp_path / "montecarlo.nc").read_bytes() == bytes(plain_netcdf_bytes(ds))
+
+
+def test_a_region_write_that_fails_stops_the_campaign_and_resume_finishes_it(tmp_path, monkeypatch):
+    """A full disk under the result file (on the writer thread) stops the campaign with the
+    one-line output error; the chunk files written before it stay, the staging file is removed."""
+    real = os.pwrite
+    with monkeypatch.context() as m:
+        m.setattr(os, "pwrite", lambda fd, data, offset: (_ for _ in ()).throw(OSError(errno.ENOSPC, "No space")))
+        with pytest.raises(OutputError, match=f"no space on {tmp_path} while writing montecarlo.nc"):
+            run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess")
+    assert os.pwrite is real
+    assert "montecarlo.nc" not in _files(tmp_path) and not list(tmp_path.glob(".montecarlo.nc.*"))
+    assert "chunks/chunk_0_20.nc" in _files(tmp_path)
+    ds = run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess", resume=True)
+    assert (tmp_path / "montecarlo.nc").read_bytes() == bytes(plain_netcdf_bytes(ds))
+
+
+def test_a_failed_last_step_leaves_no_staging_file(tmp_path, monkeypatch):
+    """The statistics written after the result fail: the committed result stays (resume finishes
+    the rest), nothing else is left; a result that fails to commit leaves no staging file."""
+    def fail(*a, **k):
+        raise OutputError("statistics.json: no space left on device")
+
+    monkeypatch.setattr(montecarlo_store, "write_statistics", fail)
+    with pytest.raises(OutputError):
+        run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess")
+    assert "montecarlo.nc" in _files(tmp_path) and not list(tmp_path.glob(".montecarlo.nc.*"))
+    monkeypatch.undo()
+    other = tmp_path / "other"
+    monkeypatch.setattr(RegionFile, "commit", lambda self, attrs: (_ for _ in ()).throw(OutputError("full")))
+    with pytest.raises(OutputError, match="full"):
+        run_campaign(SCENARIO, N, out_dir=other, chunk_size=CHUNK, scheduler="inprocess")
+    assert "montecarlo.nc" not in _files(other) and not list(other.glob(".montecarlo.nc.*"))
