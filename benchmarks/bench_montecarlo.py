@@ -24,7 +24,8 @@ Printed, all measured in this run:
 * the same campaign flown one trajectory at a time with SciPy ``solve_ivp`` (RK45, rtol 1e-6;
   timed on a subset and scaled by N; no process noise, which the reference solver does not take).
 
-Each campaign line gives its time over the integrator alone (target: within 15 %). The Dask
+Each campaign line gives its best time over the integrator's best (target: within 15 %), and the
+same ratio in each round, where the integrator alone and every variant run back to back. The Dask
 overhead is (LocalCluster time) / (in-process time) - 1.
 """
 
@@ -120,24 +121,31 @@ def main() -> None:
         for n in sizes:
             print(f"\n{n:,} samples ({n * n_steps / 1e6:.0f} M sample-steps), best of {args.repeat}, "
                   "variants interleaved")
-            r = results[n] = {"alone": min(integrator_alone(n) for _ in range(args.repeat)),
-                              "reference": min(integrator_alone(n, "reference") for _ in range(args.repeat))}
+            # the reference kernel only for the kernel ratio (best of two at most: it takes 5x as long)
+            r = results[n] = {"reference": min(integrator_alone(n, "reference") for _ in range(min(args.repeat, 2)))}
+            rounds = []  # the integrator alone and every variant, back to back in each round
+            for _ in range(args.repeat):  # interleaved: load from other processes hits every variant alike
+                one = {"alone": integrator_alone(n)}
+                rounds.append({**one, **{key: campaign(n, **kw) for key, (_, kw) in variants.items()}})
+            for key in ("alone", *variants):
+                r[key] = min(t[key] for t in rounds)
             print(f"  integrator alone (no verdicts, no files)       {rate(n, r['alone'])}")
             print(f"  the same, reference kernel (before the blocks) {rate(n, r['reference'])}   block kernel "
                   f"{r['reference'] / r['alone']:.2f}x faster")
-            for _ in range(args.repeat):  # interleaved: load from other processes hits every variant alike
-                for key, (_, kw) in variants.items():
-                    r[key] = min(r.get(key, math.inf), campaign(n, **kw))
             for key, (label, _) in variants.items():
+                ratios = [t[key] / t["alone"] - 1 for t in rounds]
+                each = ", ".join(f"{v:+.0%}" for v in ratios) + f"; median {np.median(ratios):+.1%}"
                 print(f"  {label} {rate(n, r[key])}   {r[key] / r['alone'] - 1:+6.1%} on the integrator"
-                      + ("   (default)" if key == default else ""))
+                      + ("   (default)" if key == default else "") + f"   (each round: {each})")
             t_scipy = t_ref_one * n
             best = min(r[k] for k in variants)
             print(f"  SciPy solve_ivp one at a time (from {n_ref})     {t_scipy:7.0f} s   "
                   f"ratio {t_scipy / best:.0f}x (fastest campaign)")
             print(f"  target >= 20 M sample-steps/s end to end: {'met' if n * n_steps / best >= 20e6 else 'NOT met'}")
-            print(f"  target: campaign within 15 % of the integrator alone: "
-                  f"{'met' if best <= 1.15 * r['alone'] else 'NOT met'} (fastest {best / r['alone'] - 1:+.1%})")
+            med = min(np.median([t[k] / t["alone"] for t in rounds]) for k in variants) - 1
+            print(f"  target: campaign within 15 % of the integrator alone: best against best "
+                  f"{'met' if best <= 1.15 * r['alone'] else 'NOT met'} ({best / r['alone'] - 1:+.1%}), "
+                  f"median of the rounds {'met' if med <= 0.15 else 'NOT met'} ({med:+.1%})")
 
     n = sizes[-1]
     r = results[n]

@@ -30,11 +30,13 @@ def _private_cache(tmp_path_factory, monkeypatch):
 
 
 def _commits(monkeypatch) -> list:
-    """Spy on RegionFile.commit: a campaign that wrote its result by region calls it once."""
+    """Spy on RegionFile.commit of the result: a campaign that wrote it by region calls it once (the
+    chunk files are written through RegionFile too, each whole)."""
     calls, real = [], RegionFile.commit
 
     def spy(self, attrs):
-        calls.append(self.path.name)
+        if self.path.name == "montecarlo.nc":
+            calls.append(self.path.name)
         return real(self, attrs)
 
     monkeypatch.setattr(RegionFile, "commit", spy)
@@ -75,8 +77,24 @@ def test_a_region_write_that_fails_stops_the_campaign_and_resume_finishes_it(tmp
     """A full disk under the result file (on the writer thread) stops the campaign with the
     one-line output error; the chunk files written before it stay, the staging file is removed."""
     real = os.pwrite
+    result_files = set()  # descriptors of the result's staging file
+
+    def full(fd, data, offset):
+        if fd in result_files:
+            raise OSError(errno.ENOSPC, "No space")
+        return real(fd, data, offset)
+
+    real_open = os.open
+
+    def opening(path, *a, **k):
+        fd = real_open(path, *a, **k)
+        if Path(path).name.startswith(".montecarlo.nc."):
+            result_files.add(fd)
+        return fd
+
     with monkeypatch.context() as m:
-        m.setattr(os, "pwrite", lambda fd, data, offset: (_ for _ in ()).throw(OSError(errno.ENOSPC, "No space")))
+        m.setattr(os, "pwrite", full)
+        m.setattr(os, "open", opening)
         with pytest.raises(OutputError, match=f"no space on {tmp_path} while writing montecarlo.nc"):
             run_campaign(SCENARIO, N, out_dir=tmp_path, chunk_size=CHUNK, scheduler="inprocess")
     assert os.pwrite is real
@@ -98,7 +116,14 @@ def test_a_failed_last_step_leaves_no_staging_file(tmp_path, monkeypatch):
     assert "montecarlo.nc" in _files(tmp_path) and not list(tmp_path.glob(".montecarlo.nc.*"))
     monkeypatch.undo()
     other = tmp_path / "other"
-    monkeypatch.setattr(RegionFile, "commit", lambda self, attrs: (_ for _ in ()).throw(OutputError("full")))
+    real = RegionFile.commit
+
+    def fail_result(self, attrs):
+        if self.path.name == "montecarlo.nc":
+            raise OutputError("full")
+        return real(self, attrs)
+
+    monkeypatch.setattr(RegionFile, "commit", fail_result)
     with pytest.raises(OutputError, match="full"):
         run_campaign(SCENARIO, N, out_dir=other, chunk_size=CHUNK, scheduler="inprocess")
     assert "montecarlo.nc" not in _files(other) and not list(other.glob(".montecarlo.nc.*"))

@@ -123,3 +123,14 @@ def test_a_full_disk_is_an_output_error_and_removes_the_staging_file(tmp_path, m
     with pytest.raises(OutputError, match=f"no space left on device on {tmp_path} while writing mc.nc"):
         f.write("x", 10, whole["x"].values[10:20])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_save_plain_writes_the_in_memory_writers_bytes_atomically(tmp_path):
+    from tailglide.io.netcdf_regions import save_plain
+
+    whole = _whole()
+    target = tmp_path / "chunk.nc"
+    target.write_bytes(b"old")
+    assert save_plain(whole, target) == target
+    assert target.read_bytes() == bytes(plain_netcdf_bytes(whole))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chunk.nc"]

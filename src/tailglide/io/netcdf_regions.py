@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tailglide.io.atomic import _remove, _staging_name, fsync_dir, output_error
+from tailglide.io.atomic import OutputSet, _remove, _staging_name, fsync_dir, output_error
 from tailglide.io.netcdf_plain import global_attributes, is_plain, write_layout
 
-__all__ = ["RegionFile"]
+__all__ = ["RegionFile", "save_plain"]
 
 
 class _RecordingFile(io.RawIOBase):
@@ -125,14 +125,18 @@ class RegionFile:
                                  f"{n} coordinate values in coords")
         self.path = Path(path)
         self._template, self._sizes, self._coords = template, dict(sizes), dict(coords)
+        self._attrs = attrs
         self._layout = _lay_out(template, self._sizes, self._coords, attrs)
         self._written = {name: np.zeros(shape[0], dtype=bool)
                          for name, (_, shape, _) in self._layout.places.items()}
         self._tmp = _staging_name(self.path)
+        self._dirs = OutputSet()  # the missing folders of path, made now, removed again by discard
         try:
+            self._dirs._parent(self.path)
             self._fd: int | None = os.open(self._tmp, os.O_RDWR | os.O_CREAT | os.O_EXCL
                                            | getattr(os, "O_CLOEXEC", 0), 0o666)
         except OSError as exc:
+            self._dirs.discard()
             raise output_error(exc, self.path) from None
 
     @property
@@ -172,7 +176,7 @@ class RegionFile:
         if missing:
             raise ValueError(f"{self.path}: rows of {', '.join(missing)} not written: a file by region is committed "
                              "only when complete")
-        final = _lay_out(self._template, self._sizes, self._coords, attrs)
+        final = self._layout if attrs is self._attrs else _lay_out(self._template, self._sizes, self._coords, attrs)
         if final.places != self._layout.places:  # cannot happen: the attributes come after every variable
             raise RuntimeError(f"{self.path}: the variables moved when the attributes were written")
         for offset, data in final.records:
@@ -188,6 +192,7 @@ class RegionFile:
             fsync_dir(self.path.parent)
         except OSError as exc:
             _remove(self._tmp)
+            self._dirs.discard()
             raise output_error(exc, self.path) from None
         return self.path
 
@@ -196,7 +201,8 @@ class RegionFile:
         fd, self._fd = self._fd, None
         if fd is not None:
             os.close(fd)
-        _remove(self._tmp)
+            _remove(self._tmp)
+            self._dirs.discard()
 
     def __enter__(self) -> "RegionFile":
         return self
@@ -205,3 +211,13 @@ class RegionFile:
         if self._fd is not None:
             self.discard()
 
+
+
+def save_plain(ds, path) -> Path:
+    """Plain ``ds`` (no 0-d variables) to ``path``, atomically and durably, each variable written from
+    its own array (no serialised copy of the file in memory): the bytes of
+    :func:`tailglide.io.netcdf_plain.plain_netcdf_bytes` with one copy of the data fewer."""
+    with RegionFile(path, ds, {}, {}, ds.attrs) as f:
+        for name in f.variables:
+            f.write(name, 0, ds[name].values)
+        return f.commit(ds.attrs)

@@ -6,8 +6,9 @@ Flight ``i`` draws from (seed, i) only, so results are bit-identical for any chu
 
 ``out_dir`` holds ``campaign.json`` (the campaign's identity and fingerprint, a hash of scenario
 JSON, n, seed, output interval and step), ``chunks/chunk_<start>_<stop>.nc`` (each finished chunk,
-written atomically at once; removed at the end unless ``keep_chunks``), then ``montecarlo.nc`` and
-``statistics.json`` (:mod:`tailglide.studies.montecarlo_store`). ``resume`` continues from the
+written atomically at once; removed at the end unless ``keep_chunks``), ``montecarlo.nc`` (written by
+region as the chunks come, put in place at the end) and ``statistics.json``
+(:mod:`tailglide.studies.montecarlo_store`). ``resume`` continues from the
 chunk files whose fingerprint matches and finishes whatever step an interrupted run left undone.
 """
 

@@ -2,7 +2,8 @@
 
 ``out_dir`` holds ``campaign.json`` (identity, fingerprint and status: running, interrupted,
 incomplete, complete), ``chunks/chunk_<start>_<stop>.nc`` (each finished chunk, written at once),
-then ``montecarlo.nc`` and ``statistics.json``. The last steps of a campaign are, in order: :func:`save_final`,
+``montecarlo.nc`` (written by region while the chunks fly, :class:`FinalByRegion`; put in place
+only when complete) and ``statistics.json``. The last steps of a campaign are, in order: :func:`save_final`,
 :func:`write_statistics`, :func:`remove_chunks` (unless ``keep_chunks``) and :func:`write_manifest`
 ("complete"); a run killed between any two of them is finished by ``resume``, which does every step
 that is missing (:meth:`CampaignStore.finish`). The status "complete" comes last, so it means every
@@ -26,6 +27,7 @@ import numpy as np
 
 from tailglide.errors import CampaignError
 from tailglide.io import save_json, save_netcdf, save_text
+from tailglide.io.netcdf_regions import RegionFile, save_plain
 from tailglide.resume import DamagedFile, read_json_object, read_netcdf
 
 IDENTITY_ATTRS = ("n_samples", "seed", "output_interval_s", "dt_s")
@@ -61,8 +63,8 @@ def mismatch(what: str, ours: dict, attrs: dict) -> CampaignError:
 
 # -- the writers of the last steps (module functions: a test can make one fail, as a kill would) -----
 def save_chunk(ds, path: Path) -> None:
-    """One finished chunk, atomically."""
-    save_netcdf(ds, path)
+    """One finished chunk, atomically (its variables written from their arrays)."""
+    save_plain(ds, path)
 
 
 def save_final(ds, path: Path, regions: "FinalByRegion | None" = None) -> None:
@@ -102,8 +104,6 @@ class FinalByRegion:
 
     def write_chunk(self, ds, start: int) -> None:
         """The rows of chunk Dataset ``ds`` (flights ``start..``)."""
-        from tailglide.io.netcdf_regions import RegionFile
-
         if self._file is None:
             n = self.n_samples
             self._file = RegionFile(self.path, ds, {"sample": n}, {"sample": np.arange(n)}, self.attrs)
