@@ -74,7 +74,7 @@ def _airspeed(states: np.ndarray, wind_m_s: np.ndarray | None) -> np.ndarray:
 
 def fly_chunk6(flight, start: int, stop: int, kernel: str = "block") -> dict[str, np.ndarray]:
     """Draw, fly and score flights ``start..stop-1`` of ``flight`` (a
-    :class:`~tailglide.studies.montecarlo.Flight` with ``model6`` and ``initial_state6``): the
+    :class:`~tailglide.studies.montecarlo_chunk.Flight` with ``model6`` and ``initial_state6``): the
     3-DOF chunk's arrays plus :data:`TRAJECTORIES6` and :data:`PER_SAMPLE6`. ``kernel``: the
     integrator's (:func:`~tailglide.flight.integrate6.integrate_batch6`); "block" (in calm air the
     block kernel whatever the chunk's size, so that a flight does not depend on its chunk)."""
