@@ -220,7 +220,8 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
     flights = sum(stop - start for start, (stop, _) in done.items())
     pipelined = store is not None and source_args[0] == "inprocess"
 
-    def keep(ds, start: int, stop: int) -> None:
+    def write(data: dict, start: int, stop: int) -> None:  # in process on the writer thread, Dataset and all
+        ds = plan.chunk_dataset(data, start)
         store.store_chunk(ds, start, stop)
         if regions is not None:
             regions.write_chunk(ds, start)
@@ -245,13 +246,12 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
 
         try:
             for start, stop, data in stack.enter_context(contextlib.closing(chunks)):
-                ds = plan.chunk_dataset(data, start) if store is not None else None
                 if writer is not None:  # in process: settle the chunk written while this one flew
-                    pending.append((writer.submit(keep, ds, start, stop), start, stop))
+                    pending.append((writer.submit(write, data, start, stop), start, stop))
                     settle(1)
                 else:
                     if store is not None:
-                        keep(ds, start, stop)
+                        write(data, start, stop)
                     if on_chunk is not None:
                         on_chunk(start, stop)
                 done[start], flights = (stop, data), flights + stop - start
