@@ -6,9 +6,11 @@ examples a local run ran: a random example once hung CI on one machine and not o
 with fresh random examples by ``pytest --hypothesis-profile=explore``.
 """
 
+import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("reproducible", derandomize=True, database=None)
@@ -19,3 +21,17 @@ sys.path.insert(0, str(Path(__file__).parent))
 def pytest_configure(config):
     if not config.getoption("hypothesis_profile", None):
         settings.load_profile("reproducible")
+
+
+@pytest.fixture
+def tiny_disk(tmp_path):
+    """A 1 MiB tmpfs: a real full disk (needs permission to mount; skipped elsewhere)."""
+    mount = tmp_path / "tiny"
+    mount.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)], capture_output=True)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode(errors='replace').strip()}")
+    try:
+        yield mount
+    finally:
+        subprocess.run(["umount", "-l", str(mount)], check=False)

@@ -202,20 +202,6 @@ def test_output_set_removes_folders_it_created(tmp_path, monkeypatch):
     assert os.listdir(tmp_path) == []
 
 
-@pytest.fixture
-def tiny_disk(tmp_path):
-    """A 1 MiB tmpfs (needs permission to mount; skipped elsewhere)."""
-    mount = tmp_path / "tiny"
-    mount.mkdir()
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)], capture_output=True)
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode(errors='replace').strip()}")
-    try:
-        yield mount
-    finally:
-        subprocess.run(["umount", "-l", str(mount)], check=False)
-
-
 def test_real_full_disk_is_an_exit_1_line_not_a_crash(tiny_disk):
     """The interpreter exits cleanly (no segfault in HDF5) with the one-line error; no staging file left."""
     code = textwrap.dedent(f"""

@@ -127,3 +127,32 @@ def test_a_failed_last_step_leaves_no_staging_file(tmp_path, monkeypatch):
     with pytest.raises(OutputError, match="full"):
         run_campaign(SCENARIO, N, out_dir=other, chunk_size=CHUNK, scheduler="inprocess")
     assert "montecarlo.nc" not in _files(other) and not list(other.glob(".montecarlo.nc.*"))
+
+
+def test_a_real_full_disk_under_a_campaign_is_one_line_and_no_staging_file(tiny_disk):
+    """On a 1 MiB tmpfs a 3000-flight campaign (4.4 MB of trajectories) runs out of space while
+    writing a chunk file or the result by region: the one-line output error, exit 1, no crash in
+    HDF5 at exit, and no staging file of either left behind."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent(f"""
+        import sys
+        from tailglide import Scenario
+        from tailglide.errors import OutputError
+        from tailglide.studies.montecarlo import run_campaign
+        try:
+            run_campaign(Scenario(name="full_disk"), 3000, out_dir={str(tiny_disk / 'mc')!r}, chunk_size=500,
+                         scheduler="inprocess")
+        except OutputError as exc:
+            print(exc)
+            sys.exit(1)
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
+    assert done.stdout.startswith("no space left on device on ") and done.stdout.count("\n") == 1, done.stdout
+    assert "Traceback" not in done.stderr
+    left = sorted(p.name for p in tiny_disk.rglob("*"))
+    assert not [name for name in left if name.startswith(".")], left
+    assert "montecarlo.nc" not in left
