@@ -21,7 +21,6 @@ import numpy as np
 from tailglide.flight.budget import check_batch
 from tailglide.flight.deviations import sample_deviations
 from tailglide.flight.dynamics6 import euler_from_quaternion
-from tailglide.flight.integrate import STATUS_GROUND
 from tailglide.flight.integrate6 import integrate_batch6
 from tailglide.flight.setup import steady_wind
 from tailglide.mission import (
@@ -32,6 +31,7 @@ from tailglide.mission import (
     uav_distance_m,
     values_at,
 )
+from tailglide.studies.montecarlo_outputs import scored_outputs
 
 #: 6-DOF campaign variables besides the 3-DOF ones: (sample, time) trajectories and per-sample results.
 TRAJECTORIES6 = {"y": ("m", "lateral drift (earth y, horizontal, to the right of the release track)")}
@@ -108,17 +108,9 @@ def fly_chunk6(flight, start: int, stop: int, kernel: str = "block") -> dict[str
     out = {k: a.astype(np.float32) for k, a in
            {"x": x, "h": h, "vx": vel[0], "vz": -vel[2], "airspeed": _airspeed(r.states, r.wind_m_s),
             "theta": theta, "y": y}.items()}
-    out.update(range_at_crossing_m=v.range_m, height_at_crossing_m=v.height_m, stop_time_s=r.stop_time_s,
+    out.update(scored_outputs(r, v, dev, m, tb, v.success & footprint & away),
                time_inside_zone_s=np.where(r.diverged, np.nan, time_inside_s(r.time_s, inside, tb)),
                min_uav_distance_m=np.where(r.diverged, np.nan, np.nanmin(dist, axis=1)),
-               uav_distance_at_crossing_m=np.hypot(v.range_m - m.uav_speed_m_s * np.minimum(r.stop_time_s, tb),
-                                                   v.height_m - m.uav_altitude_m),
-               alpha_max_deg=np.degrees(r.alpha_max_rad), reached_ground=(r.status == STATUS_GROUND).astype(np.int8),
-               diverged=r.diverged.astype(np.int8),
-               above_ground=v.above_ground.astype(np.int8), inside_chord=v.inside_chord.astype(np.int8),
-               below_release=v.below_release.astype(np.int8),
-               mission_success=(v.success & footprint & away).astype(np.int8), noise_key=dev.noise_keys,
-               k_wind=dev.wind_scale, wind_turn_deg=np.degrees(dev.wind_turn_rad), drift_at_crossing_m=drift,
-               inside_footprint=footprint.astype(np.int8), away_from_track=away.astype(np.int8))
-    out.update({k: dev.factors[:, j].copy() for j, k in enumerate(("k_cl", "k_cd", "k_cm", "n_rho"))}, time_s=r.time_s)
+               drift_at_crossing_m=drift, inside_footprint=footprint.astype(np.int8),
+               away_from_track=away.astype(np.int8))
     return out

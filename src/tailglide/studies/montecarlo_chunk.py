@@ -16,10 +16,11 @@ from tailglide.config.scenario import Deviations, Mission
 from tailglide.flight.budget import check_batch
 from tailglide.flight.deviations import sample_deviations
 from tailglide.flight.dynamics import FlightModel
-from tailglide.flight.integrate import STATUS_GROUND, integrate_batch
+from tailglide.flight.integrate import integrate_batch
 from tailglide.mission import evaluate, zone_centre_x_m
 from tailglide.mission_kernel import chunk_outputs
 from tailglide.studies.montecarlo6 import fly_chunk6
+from tailglide.studies.montecarlo_outputs import scored_outputs
 from tailglide.wind import WindField
 
 #: (sample, time) float32 trajectories, per-sample float64 results, int8 flags and the drawn inputs.
@@ -111,14 +112,5 @@ def fly_chunk(flight: Flight, start: int, stop: int, numba_threads: int | None =
                         uav_altitude_m=m.uav_altitude_m, uav_speed_m_s=m.uav_speed_m_s,
                         serial=stop - start < numba.get_num_threads(),
                         into=None if into is None else {k: a[start:stop] for k, a in into.items()})
-    out.update(range_at_crossing_m=v.range_m, height_at_crossing_m=v.height_m, stop_time_s=r.stop_time_s,
-               uav_distance_at_crossing_m=np.hypot(v.range_m - m.uav_speed_m_s * np.minimum(r.stop_time_s, tb),
-                                                   v.height_m - m.uav_altitude_m),
-               alpha_max_deg=np.degrees(r.alpha_max_rad), reached_ground=(r.status == STATUS_GROUND).astype(np.int8),
-               diverged=r.diverged.astype(np.int8),
-               above_ground=v.above_ground.astype(np.int8), inside_chord=v.inside_chord.astype(np.int8),
-               below_release=v.below_release.astype(np.int8),
-               mission_success=v.success.astype(np.int8), noise_key=dev.noise_keys, k_wind=dev.wind_scale,
-               wind_turn_deg=np.degrees(dev.wind_turn_rad))
-    out.update({k: dev.factors[:, j].copy() for j, k in enumerate(("k_cl", "k_cd", "k_cm", "n_rho"))}, time_s=r.time_s)
+    out.update(scored_outputs(r, v, dev, m, tb, v.success))
     return out
