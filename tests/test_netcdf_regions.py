@@ -134,3 +134,11 @@ def test_save_plain_writes_the_in_memory_writers_bytes_atomically(tmp_path):
     assert save_plain(whole, target) == target
     assert target.read_bytes() == bytes(plain_netcdf_bytes(whole))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["chunk.nc"]
+
+
+def test_a_dimension_of_length_zero_is_written_too(tmp_path):
+    from tailglide.io.netcdf_regions import save_plain
+
+    empty = _whole(5, 3).isel(time=slice(0, 0))
+    assert save_plain(empty, tmp_path / "e.nc").read_bytes() == bytes(plain_netcdf_bytes(empty))
+    xr.testing.assert_identical(read_netcdf(tmp_path / "e.nc"), empty)

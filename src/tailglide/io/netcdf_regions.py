@@ -98,6 +98,8 @@ def _lay_out(template, sizes: dict, coords: dict, attrs: dict) -> _Layout:
                   if name not in template.dims}
         f.attrs.update(global_attributes(attrs))
     for name, (offset, shape, dtype) in places.items():
+        if offset is None:  # no data (a dimension of length 0): HDF5 allocated nothing
+            continue
         end = offset + int(np.prod(shape)) * dtype.itemsize
         if any(o < end and offset < o + len(b) for o, b in target.records):  # cannot happen: HDF5 allocated it
             raise RuntimeError(f"variable {name}: metadata written inside its data")
@@ -154,8 +156,9 @@ class RegionFile:
         if rows.dtype != dtype or rows.shape[1:] != shape[1:] or not 0 <= start <= start + len(rows) <= shape[0]:
             raise ValueError(f"{name}: rows {rows.dtype} {rows.shape} at {start}: allowed: {dtype} rows of "
                              f"shape {shape[1:]} within the {shape[0]} of the file")
-        row_bytes = int(np.prod(shape[1:], dtype=np.int64)) * dtype.itemsize
-        self._pwrite(np.ascontiguousarray(rows), offset + start * row_bytes)
+        if rows.size:
+            row_bytes = int(np.prod(shape[1:], dtype=np.int64)) * dtype.itemsize
+            self._pwrite(np.ascontiguousarray(rows), offset + start * row_bytes)
         self._written[name][start:start + len(rows)] = True
 
     def _pwrite(self, data, offset: int) -> None:
