@@ -339,23 +339,34 @@ def integrate_batch(
     t_stop = np.empty(n)
     status = np.empty(n, dtype=np.int8)
     alpha_max = np.empty(n)
-    # a batch smaller than the thread pool runs on the calling thread: waking the pool for one
-    # flight cost 8-16 ms on a loaded machine against 0.34 ms for the flight itself
+    kernel, serial, threads = choose_kernel(kernel, n, wind.windy)
+    if kernel == "block":
+        run = block.integrate_blocks_serial if serial else block.integrate_blocks
+        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max,
+            block.block_lanes(n, threads))
+    else:
+        run = _integrate_serial if serial else _integrate
+        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf, states, final, t_stop,
+            status, alpha_max, wind_out)
+    return BatchResult(t_out, states, final, t_stop, status, alpha_max, wind_out if wind_out.shape[1] else None)
+
+
+def choose_kernel(kernel: str, n: int, windy: bool) -> tuple[str, bool, int]:
+    """``(kernel, serial, threads)`` for a batch of ``n`` flights (both integrators' rule).
+
+    ``kernel`` "auto", "block" or "reference": "auto" takes the reference kernel for a batch
+    smaller than the thread pool (one lane of a block pays every loop's set-up: 2.2 ms against
+    0.34 ms for one flight) and the block kernel otherwise; the block kernel flies calm air only, so
+    with wind the reference kernel flies. ``serial``: the batch runs on the calling thread (smaller
+    than the pool: waking it for one flight cost 8-16 ms on a loaded machine)."""
     if kernel not in ("auto", "block", "reference"):
         raise ValueError(f"kernel = {kernel!r}: allowed: 'auto', 'block', 'reference'")
     threads = numba.get_num_threads()
     if kernel == "auto":
-        # one lane of a block pays every loop's set-up (2.2 ms against 0.34 ms for one flight)
         kernel = "reference" if n < threads else "block"
-    if kernel == "block" and not wind.windy:  # the block kernel flies calm air only
-        run = block.integrate_blocks_serial if n < threads else block.integrate_blocks
-        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max,
-            block.block_lanes(n, threads))
-    else:
-        run = _integrate_serial if n < threads else _integrate
-        run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf, states, final, t_stop,
-            status, alpha_max, wind_out)
-    return BatchResult(t_out, states, final, t_stop, status, alpha_max, wind_out if wind_out.shape[1] else None)
+    if windy:
+        kernel = "reference"
+    return kernel, n < threads, threads
 
 
 def default_time_step_s(short_period_rad_s: float, *, steps_per_period: int = 40, max_step_s: float = 0.01) -> float:

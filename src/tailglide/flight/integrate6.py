@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -61,6 +60,7 @@ from tailglide.flight.integrate import (
     STATUS_GROUND,
     BatchResult,
     _hermite,
+    choose_kernel,
 )
 from tailglide.flight.rk4 import ground_fraction, per_flight_inputs, time_grid
 from tailglide.wind import dryden
@@ -355,17 +355,13 @@ def integrate_batch6(
     t_stop = np.empty(n)
     status = np.empty(n, dtype=np.int8)
     alpha_max = np.empty(n)
-    if kernel not in ("auto", "block", "reference"):
-        raise ValueError(f"kernel = {kernel!r}: allowed: 'auto', 'block', 'reference'")
-    threads = numba.get_num_threads()
-    if kernel == "auto":
-        kernel = "reference" if n < threads else "block"
-    if kernel == "block" and not wind.windy:  # the block kernel flies calm air only
-        run = block6.integrate_blocks6_serial if n < threads else block6.integrate_blocks6
+    kernel, serial, threads = choose_kernel(kernel, n, wind.windy)
+    if kernel == "block":
+        run = block6.integrate_blocks6_serial if serial else block6.integrate_blocks6
         run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, states, final, t_stop, status, alpha_max,
             block_lanes(n, threads))
         return BatchResult(t_out, states, final, t_stop, status, alpha_max, None)
-    run = _integrate6_serial if n < threads else _integrate6
+    run = _integrate6_serial if serial else _integrate6
     run(y0, t_out, dt, n_steps, *model.kernel_args, fac, noise, keys, *wind.kernel_args, wf,
            bool(lateral_turbulence), states, final, t_stop, status, alpha_max, wind_out)
     return BatchResult(t_out, states, final, t_stop, status, alpha_max, wind_out if wind_out.shape[1] else None)
