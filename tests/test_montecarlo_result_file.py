@@ -156,3 +156,36 @@ def test_a_real_full_disk_under_a_campaign_is_one_line_and_no_staging_file(tiny_
     left = sorted(p.name for p in tiny_disk.rglob("*"))
     assert not [name for name in left if name.startswith(".")], left
     assert "montecarlo.nc" not in left
+
+
+def test_a_killed_campaign_leaves_its_staging_file_and_resume_removes_it(tmp_path):
+    """SIGKILL in the middle (no clean-up can run): the result's staging file, which lives for the
+    whole campaign, stays behind; --resume removes it (and any chunk file's) before it goes on, so
+    kills do not pile up hidden 150 MB files."""
+    import signal
+    import time
+
+    from test_montecarlo_resume import cli_process
+
+    out = tmp_path / "mc"
+    args = ["montecarlo", "-n", "40000", "--chunk-size", "500", "--out", str(out), "--no-plot",
+            "--scheduler", "inprocess"]
+    proc = cli_process(args)
+    try:
+        for _ in range(6000):
+            if len(list((out / "chunks").glob("chunk_*.nc"))) >= 2 or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert list(out.glob(".montecarlo.nc.*.part")), _files(out)  # what a kill leaves
+    (out / "chunks" / ".chunk_0_500.nc.0123456789ab.part").write_bytes(b"half a chunk")
+    resumed = cli_process([*args, "--resume", "--keep-chunks"])
+    _, err = resumed.communicate(timeout=600)
+    assert resumed.returncode == 0, err
+    files = _files(out)
+    assert [f for f in files if f.startswith(".") or "/." in f] == [], files
+    assert {"campaign.json", "montecarlo.nc", "statistics.json", "chunks/chunk_0_500.nc"} <= set(files)

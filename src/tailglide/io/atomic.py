@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
 import secrets
 import shutil
 from pathlib import Path
@@ -28,8 +29,8 @@ from typing import Callable, Iterator
 
 from tailglide.errors import OutputError
 
-__all__ = ["OutputSet", "atomic_dir", "atomic_path", "fsync_dir", "save_bytes", "save_folder", "save_text",
-           "write_atomic"]
+__all__ = ["OutputSet", "atomic_dir", "atomic_path", "fsync_dir", "remove_stale_staging", "save_bytes", "save_folder",
+           "save_text", "write_atomic"]
 
 
 def output_error(exc: OSError, target: str | Path) -> OutputError:
@@ -68,6 +69,16 @@ def _fsync_file(path: Path) -> None:
 
 def _staging_name(path: Path, suffix: str = ".part") -> Path:
     return path.with_name(f".{path.name}.{secrets.token_hex(6)}{suffix}")
+
+
+def remove_stale_staging(directory: str | Path, name: str) -> list[Path]:
+    """Remove the staging files that a killed process left in ``directory`` for targets whose name
+    matches the regular expression ``name`` (``.NAME.<12 hex>.part``, see the module's docstring);
+    returns them. Only for targets that no other process writes now."""
+    stale = [p for p in Path(directory).glob(".*.part") if re.fullmatch(rf"\.(?:{name})\.[0-9a-f]{{12}}\.part", p.name)]
+    for p in stale:
+        _remove(p)
+    return stale
 
 
 def _write_all(fd: int, data) -> None:

@@ -27,6 +27,7 @@ import numpy as np
 
 from tailglide.errors import CampaignError
 from tailglide.io import save_json, save_netcdf, save_text
+from tailglide.io.atomic import remove_stale_staging
 from tailglide.io.netcdf_regions import RegionFile, save_plain
 from tailglide.resume import DamagedFile, read_json_object, read_netcdf
 
@@ -198,6 +199,7 @@ class CampaignStore:
             return {}
         found = [(int(m[1]), int(m[2]), p) for p in self.chunk_dir.glob("chunk_*.nc")
                  if (m := _CHUNK.fullmatch(p.name))]
+        remove_stale_staging(self.chunk_dir, _CHUNK.pattern)  # chunk files being written when a run was killed
         done, covered = {}, np.zeros(self.identity["n_samples"], dtype=bool)
         for start, stop, path in sorted(found, key=lambda t: (t[0], t[0] - t[1])):
             ds = self._read_chunk(path, start, stop, note)
@@ -231,7 +233,9 @@ class CampaignStore:
         save_chunk(ds, self.chunk_dir / f"chunk_{start}_{stop}.nc")
 
     def final_by_region(self, attrs: dict) -> FinalByRegion:
-        """The result file, to be written chunk by chunk (see :class:`FinalByRegion`)."""
+        """The result file, to be written chunk by chunk (see :class:`FinalByRegion`); the staging
+        file of a run that was killed (it lives for the whole campaign) is removed first."""
+        remove_stale_staging(self.out_dir, re.escape(self.final.name))
         return FinalByRegion(self.final, self.identity["n_samples"], attrs)
 
     def finish(self, ds, stats: dict, *, keep_chunks: bool, write_final: bool,
