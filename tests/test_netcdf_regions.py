@@ -142,3 +142,13 @@ def test_a_dimension_of_length_zero_is_written_too(tmp_path):
     empty = _whole(5, 3).isel(time=slice(0, 0))
     assert save_plain(empty, tmp_path / "e.nc").read_bytes() == bytes(plain_netcdf_bytes(empty))
     xr.testing.assert_identical(read_netcdf(tmp_path / "e.nc"), empty)
+
+
+def test_save_plain_writes_any_other_dataset_as_save_netcdf_does(tmp_path):
+    from tailglide.io import save_netcdf
+    from tailglide.io.netcdf_regions import save_plain
+
+    other = _whole().assign(total=((), 4.5), label=("sample", np.array(["a"] * 50)))  # 0-d, strings
+    save_plain(other, tmp_path / "a.nc")
+    save_netcdf(other, tmp_path / "b.nc")
+    xr.testing.assert_identical(read_netcdf(tmp_path / "a.nc"), read_netcdf(tmp_path / "b.nc"))

@@ -31,7 +31,7 @@ import numpy as np
 from tailglide.io.atomic import OutputSet, _remove, _staging_name, fsync_dir, output_error
 from tailglide.io.netcdf_plain import global_attributes, is_plain, write_layout
 
-__all__ = ["RegionFile", "save_plain"]
+__all__ = ["RegionFile", "save_plain", "writable_by_region"]
 
 
 class _RecordingFile(io.RawIOBase):
@@ -106,6 +106,11 @@ def _lay_out(template, sizes: dict, coords: dict, attrs: dict) -> _Layout:
     return _Layout(target.records, target.size, places)
 
 
+def writable_by_region(ds) -> bool:
+    """Whether :class:`RegionFile` takes ``ds`` as its template: plain, no 0-d variables."""
+    return is_plain(ds) and all(var.ndim for var in ds.data_vars.values())
+
+
 class RegionFile:
     """``path`` (NetCDF-4) laid out like ``template`` at the dimension lengths ``sizes``, written by
     region with :meth:`write` and put in place by :meth:`commit`.
@@ -116,11 +121,9 @@ class RegionFile:
     :class:`~tailglide.errors.OutputError` for an ``OSError`` of the disk."""
 
     def __init__(self, path, template, sizes: dict, coords: dict, attrs: dict) -> None:
-        if not is_plain(template):
-            raise ValueError("template: allowed: a plain numeric Dataset (see tailglide.io.netcdf_plain)")
-        scalars = [name for name, var in template.data_vars.items() if var.ndim == 0]
-        if scalars:
-            raise ValueError(f"variable {scalars[0]}: allowed: variables with at least one dimension")
+        if not writable_by_region(template):
+            raise ValueError("template: allowed: a plain numeric Dataset (see tailglide.io.netcdf_plain) "
+                             "whose variables have at least one dimension")
         for dim, n in sizes.items():
             if dim not in template.dims or np.shape(coords.get(dim)) != (n,):
                 raise ValueError(f"sizes[{dim!r}] = {n!r}: allowed: a dimension of the template with its "
@@ -179,6 +182,7 @@ class RegionFile:
         if missing:
             raise ValueError(f"{self.path}: rows of {', '.join(missing)} not written: a file by region is committed "
                              "only when complete")
+        # the same attributes object as the layout's (a whole file, save_plain): that layout is final
         final = self._layout if attrs is self._attrs else _lay_out(self._template, self._sizes, self._coords, attrs)
         if final.places != self._layout.places:  # cannot happen: the attributes come after every variable
             raise RuntimeError(f"{self.path}: the variables moved when the attributes were written")
@@ -217,9 +221,14 @@ class RegionFile:
 
 
 def save_plain(ds, path) -> Path:
-    """Plain ``ds`` (no 0-d variables) to ``path``, atomically and durably, each variable written from
-    its own array (no serialised copy of the file in memory): the bytes of
-    :func:`tailglide.io.netcdf_plain.plain_netcdf_bytes` with one copy of the data fewer."""
+    """``ds`` to ``path``, atomically and durably; a plain one (:func:`writable_by_region`) with each
+    variable written from its own array (no serialised copy of the file in memory: the bytes of
+    :func:`tailglide.io.netcdf_plain.plain_netcdf_bytes` with one copy of the data fewer), any other
+    through :func:`tailglide.io.files.save_netcdf`."""
+    if not writable_by_region(ds):
+        from tailglide.io.files import save_netcdf
+
+        return save_netcdf(ds, path)
     with RegionFile(path, ds, {}, {}, ds.attrs) as f:
         for name in f.variables:
             f.write(name, 0, ds[name].values)

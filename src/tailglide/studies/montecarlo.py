@@ -205,11 +205,11 @@ def _chunk_source(stack: contextlib.ExitStack, plan: Plan, ranges, scheduler, wo
 
 def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_args: tuple, *,
                  progress: Progress | None, cancelled: CancelCheck | None, on_chunk,
-                 regions: FinalByRegion | None = None) -> dict:
+                 regions: FinalByRegion | None) -> dict:
     """Fly the chunks that ``done`` lacks, storing each as it finishes; ``done`` complete.
 
     Each chunk goes to its chunk file (the resume insurance) and then into ``regions`` (the result
-    file written by region; chunks already on disk are written into it first). In process this is
+    file written by region, given with ``store``; chunks already on disk are written into it first). In process this is
     done on a writer thread while the next chunk flies: the writes are mostly the copy into the
     page cache and the wait for the disk, which then hide behind the integrator. ``on_chunk``
     follows each chunk's write, so in process it comes one chunk late (after the next chunk is
@@ -223,8 +223,7 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
     def write(data: dict, start: int, stop: int) -> None:  # in process on the writer thread, Dataset and all
         ds = plan.chunk_dataset(data, start)
         store.store_chunk(ds, start, stop)
-        if regions is not None:
-            regions.write_chunk(ds, start)
+        regions.write_chunk(ds, start)
 
     if regions is not None:
         for start, (_, arrays) in sorted(done.items()):

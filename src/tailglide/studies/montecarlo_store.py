@@ -197,9 +197,9 @@ class CampaignStore:
         """Valid chunk files on disk, non-overlapping: start -> (stop, arrays); damaged ones are removed."""
         if not self.chunk_dir.is_dir():
             return {}
+        remove_stale_staging(self.chunk_dir, _CHUNK.pattern)  # chunk files being written when a run was killed
         found = [(int(m[1]), int(m[2]), p) for p in self.chunk_dir.glob("chunk_*.nc")
                  if (m := _CHUNK.fullmatch(p.name))]
-        remove_stale_staging(self.chunk_dir, _CHUNK.pattern)  # chunk files being written when a run was killed
         done, covered = {}, np.zeros(self.identity["n_samples"], dtype=bool)
         for start, stop, path in sorted(found, key=lambda t: (t[0], t[0] - t[1])):
             ds = self._read_chunk(path, start, stop, note)
