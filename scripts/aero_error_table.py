@@ -1,7 +1,7 @@
 """Print (and optionally write) the error table of the built-in 2-D model against the shipped 2-D
 RANS campaign, both transition settings, design and held-out parts, the same with
-``coupling = "circulation"``, and the moment budget term by term (README, "CFD against the
-built-in model"). The numbers come from :mod:`tailglide.aero.validation` and
+``coupling = "circulation"`` and with ``section_data = "rans"``, and the moment budget term by term
+(README, "CFD against the built-in model"). The numbers come from :mod:`tailglide.aero.validation` and
 :mod:`tailglide.aero.moment_budget`, the code the tests use::
 
     python scripts/aero_error_table.py [--cases docs/data/cfd_16shapes_cases.csv] [--out table.md]
@@ -25,10 +25,17 @@ def main(argv: list[str] | None = None) -> int:
     sets = {t: validation.compare(args.cases, transition=t) for t in ("turbulent", "free")}
     coupled = {f"{t} + coupling": validation.compare(args.cases, transition=t, coupling="circulation")
                for t in ("turbulent", "free")}
+    rans = {f"turbulent, rans sections{' + coupling' if c != 'none' else ''}":
+            validation.compare(args.cases, transition="turbulent", coupling=c, section_data="rans")
+            for c in ("none", "circulation")}
     budgets = {c: moment_budget.budgets(args.cases, coupling=c) for c in ("none", "circulation")}
+    rans_budgets = {f"rans sections, {c}": moment_budget.budgets(args.cases, coupling=c, section_data="rans")
+                    for c in ("none", "circulation")}
     text = (validation.score_table(sets) + "\n\n" + validation.score_table(coupled) + "\n\n"
-            + moment_budget.markdown_table(budgets) + "\n\n" + validation.markdown_table(sets) + "\n\n"
-            + validation.markdown_table({"turbulent + coupling": coupled["turbulent + coupling"]}) + "\n")
+            + moment_budget.markdown_table(budgets) + "\n\n" + validation.score_table(rans) + "\n\n"
+            + moment_budget.markdown_table(rans_budgets) + "\n\n" + validation.markdown_table(sets) + "\n\n"
+            + validation.markdown_table({"turbulent + coupling": coupled["turbulent + coupling"]}) + "\n\n"
+            + validation.markdown_table(rans) + "\n")
     print(text, end="")
     if args.out is not None:
         from tailglide.io import save_text

@@ -12,7 +12,8 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
    ``alpha_eff = alpha_0 + kappa cl_inv / a_iso``, with ``a_iso`` the isolated section's inviscid
    slope and ``alpha_0`` its zero-lift angle.
 4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`, free or
-   turbulent transition) at ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
+   turbulent transition; with ``section_data = "rans"`` the turbulent ones corrected to the
+   project's own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`) at ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
    turbulent sections each element's profile drag is multiplied by the ratio of its Squire-Young
    drag in the pair to the isolated section's at the same inviscid lift
    (:mod:`tailglide.aero.viscous`; the channel flow between close elements), faded out over the
@@ -82,17 +83,21 @@ class BuiltinAero:
     transition: str = "free"
     coupling: str = "none"
     element_cm: np.ndarray | None = None  # each element's moment about its quarter chord (n_re, n_alpha, 2)
+    section_data: str = "neuralfoil"
 
 
 def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = "free",
-                 coupling: str = "none", use_cache: bool = True) -> BuiltinAero:
+                 coupling: str = "none", section_data: str = "neuralfoil", use_cache: bool = True) -> BuiltinAero:
     """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk).
 
     ``transition``: boundary-layer transition of the section data, ``"free"`` or ``"turbulent"``
     (:data:`tailglide.aero.sections.TRANSITIONS`); ``coupling``: ``"none"`` or ``"circulation"``
-    (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`)."""
+    (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`);
+    ``section_data``: ``"neuralfoil"`` or ``"rans"`` (turbulent sections corrected to the project's
+    own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`)."""
     from tailglide.aero.coupling import COUPLINGS
     from tailglide.aero.sections import TRANSITIONS
+    from tailglide.aero.sections_rans import SECTION_DATA
 
     if span_model not in SPAN_MODELS:
         raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
@@ -100,28 +105,34 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
         raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
+    if section_data not in SECTION_DATA:
+        raise ValueError(f"section_data = {section_data!r}: allowed: {', '.join(SECTION_DATA)}")
+    if section_data == "rans" and transition != "turbulent":
+        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS sections are fully "
+                         "turbulent; allowed: transition = 'turbulent'")
     tail.check_clearance()
     if not use_cache:
-        return _build(tail, span_model, transition, coupling)
-    return _cached(tail, span_model, transition, coupling)
+        return _build(tail, span_model, transition, coupling, section_data)
+    return _cached(tail, span_model, transition, coupling, section_data)
 
 
 @lru_cache(maxsize=64)
-def _cached(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
+def _cached(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none",
+            section_data: str = "neuralfoil") -> BuiltinAero:
     try:
-        path = _cache_dir() / f"{_cache_key(tail, span_model, transition, coupling)}.npz"
+        path = _cache_dir() / f"{_cache_key(tail, span_model, transition, coupling, section_data)}.npz"
     except OSError as exc:  # the cache is an optimisation: a run never fails for it
         _cache_warning("cannot create the cache directory", exc)
-        return _build(tail, span_model, transition, coupling)
+        return _build(tail, span_model, transition, coupling, section_data)
     if path.exists():
         try:
-            return _from_npz(tail, span_model, transition, path, coupling)
+            return _from_npz(tail, span_model, transition, path, coupling, section_data)
         except (OSError, KeyError, ValueError):
             try:
                 path.unlink(missing_ok=True)  # unreadable cache entry: rebuild it
             except OSError:
                 pass
-    aero = _build(tail, span_model, transition, coupling)
+    aero = _build(tail, span_model, transition, coupling, section_data)
     try:
         _to_npz(aero, path)
     except OSError as exc:  # a full disk, a read-only cache: the table is kept in memory
@@ -137,12 +148,14 @@ def _cache_warning(what: str, exc: OSError) -> None:
                   "(set TAILGLIDE_CACHE_DIR to a writable directory to keep it)", UserWarning, stacklevel=3)
 
 
-def _build(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
+def _build(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none",
+           section_data: str = "neuralfoil") -> BuiltinAero:
     with single_threaded_blas():
-        return _build_tables(tail, span_model, transition, coupling)
+        return _build_tables(tail, span_model, transition, coupling, section_data)
 
 
-def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> BuiltinAero:
+def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none",
+                  section_data: str = "neuralfoil") -> BuiltinAero:
     from tailglide.aero.panel import solve_elements
     from tailglide.aero.sections import section_polar
 
@@ -171,14 +184,15 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     alpha_eff_2d = alpha0 + pair.cl / a_iso
     cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
     cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
-    polar = section_polar(tail.airfoil, transition)
+    polar = section_polar(tail.airfoil, transition, section_data)
     n_re, n_a = reynolds.size, alpha.size
     cd_couple = 0.0
     if coupling == "none":
         drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
     else:
         alpha_eff, cm_interference, drag_ratio, cd_couple = _coupled(
-            contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition)
+            contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition,
+            section_data)
     sa, ca = np.sin(alpha), np.cos(alpha)
     lift_dir = np.stack([-sa, ca], axis=-1)  # tail frame (x aft, z up)
     drag_dir = np.stack([ca, sa], axis=-1)
@@ -188,7 +202,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
                                           reynolds[:, None, None])
     lift = cl_v  # on own area S_i = b c = S
     if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
-        stall = _stall_angles_rad(tail.airfoil, transition, reynolds)
+        stall = _stall_angles_rad(tail.airfoil, transition, reynolds, section_data)
         fade = np.clip((stall[:, None, None] - np.abs(alpha_eff - alpha0)) / math.radians(4.0), 0.0, 1.0)
         cd_v = cd_v * (1.0 + fade * (drag_ratio - 1.0))
     drag = cd_v + k_induced * lift.sum(axis=2, keepdims=True) * lift + cd_couple  # sums to cd + k CL^2
@@ -208,14 +222,16 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
         moment_reference_m=np.zeros(2),
-        source=f"built-in ({span_model}, {_transition_note(transition)}{_coupling_note(coupling)}NACA {tail.airfoil}, "
+        source=f"built-in ({span_model}, {_transition_note(transition)}{_coupling_note(coupling)}"
+               f"{_section_note(section_data)}NACA {tail.airfoil}, "
                f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
-                       transition, coupling, el_cm)
+                       transition, coupling, el_cm, section_data)
 
 
-def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition):
+def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition,
+             section_data="neuralfoil"):
     """Effective angles (n_re, n_alpha, 2), interference moment, drag ratio and the elements'
     streamwise pressure forces (the pair's couple; they sum to zero) of the coupled pair
     (:mod:`tailglide.aero.coupling`)."""
@@ -224,7 +240,7 @@ def _coupled(contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa,
 
     forms = solve_kutta_modes(contours, chords_m=(c, c), moment_points_m=qc)
     state = coupled_pair(forms, (c, c), alpha, lambda a, j: polar.coefficients(a, reynolds[j][:, None])[0],
-                         a_iso, alpha0, kappa, _stall_angles_rad(polar.airfoil, transition, reynolds))
+                         a_iso, alpha0, kappa, _stall_angles_rad(polar.airfoil, transition, reynolds, section_data))
     eq = alpha0 + state.cl_equivalent / a_iso  # the isolated section's angle for the same 2-D lift
     cm_iso_eq = iso.coefficients(eq.ravel())[2].reshape(eq.shape)
     cm_interference = kappa * (state.cm_equivalent - cm_iso_eq)
@@ -260,17 +276,18 @@ def _isolated_section(upper_contour: np.ndarray, chord_m: float):
     return iso, float((2.0 * qz[0, 1] - qx[0, 0]) / iso.chords_m[0])
 
 
-def _stall_angles_rad(airfoil: str, transition: str, reynolds: np.ndarray) -> np.ndarray:
+def _stall_angles_rad(airfoil: str, transition: str, reynolds: np.ndarray,
+                      section_data: str = "neuralfoil") -> np.ndarray:
     """The section's stall angle at each of the table's Reynolds numbers [rad] (the same for every
     shape of one airfoil: kept)."""
-    return np.array(_stall_angles_cached(airfoil, transition, tuple(float(re) for re in reynolds)))
+    return np.array(_stall_angles_cached(airfoil, transition, tuple(float(re) for re in reynolds), section_data))
 
 
 @lru_cache(maxsize=8)
-def _stall_angles_cached(airfoil: str, transition: str, reynolds: tuple) -> tuple:
+def _stall_angles_cached(airfoil: str, transition: str, reynolds: tuple, section_data: str = "neuralfoil") -> tuple:
     from tailglide.aero.sections import section_polar
 
-    polar = section_polar(airfoil, transition)
+    polar = section_polar(airfoil, transition, section_data)
     return tuple(polar.alpha_stall_rad(re) for re in reynolds)
 
 
@@ -290,6 +307,10 @@ def _transition_note(transition: str) -> str:
 
 def _coupling_note(coupling: str) -> str:
     return "" if coupling == "none" else f"{coupling} coupling, "
+
+
+def _section_note(section_data: str) -> str:
+    return "" if section_data == "neuralfoil" else f"{section_data} sections, "
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
@@ -363,13 +384,15 @@ def _cache_dir() -> Path:
     return path
 
 
-def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none") -> str:
-    from tailglide.aero import sections
+def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none",
+               section_data: str = "neuralfoil") -> str:
+    from tailglide.aero import sections, sections_rans
 
     data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
+    extra = [] if section_data == "neuralfoil" else [section_data, sections_rans.DATA_FILE.stat().st_mtime_ns]
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, transition, *([coupling] if coupling != "none" else []),
+                      span_model, transition, *([coupling] if coupling != "none" else []), *extra,
                       ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 
@@ -387,9 +410,10 @@ def _to_npz(aero: BuiltinAero, path: Path) -> None:
     save_bytes(path, buf.getbuffer())
 
 
-def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path, coupling: str = "none") -> BuiltinAero:
+def _from_npz(tail: DuctedTail, span_model: str, transition: str, path: Path, coupling: str = "none",
+              section_data: str = "neuralfoil") -> BuiltinAero:
     with np.load(path, allow_pickle=False) as z:
         table = AeroTable(z["alpha"], z["logre"], z["cl"], z["cd"], z["cm"], 0.0, tail.reference_area_m2,
                           tail.chord_m, moment_reference_m=np.zeros(2), source=str(z["source"]))
         return BuiltinAero(tail, span_model, table, z["kappa"], z["el_cl"], z["el_cd"], z["el_alpha"], transition,
-                           coupling, z["el_cm"])
+                           coupling, z["el_cm"], section_data)

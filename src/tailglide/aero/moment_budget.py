@@ -65,7 +65,7 @@ def _at(aero, array: np.ndarray, alpha_rad: float, reynolds: float) -> np.ndarra
 
 
 def budgets(cases_csv: str | Path, *, transition: str = "turbulent", coupling: str = "none",
-            chord_m: float = 0.2) -> list[Budget]:
+            section_data: str = "neuralfoil", chord_m: float = 0.2) -> list[Budget]:
     """The three terms of the RANS and of the built-in 2-D model at every converged point with
     alpha <= 10 deg of the campaign (per element in the RANS: ``CL_upper`` .. ``Cm_lower``)."""
     from tailglide.aero.builtin import builtin_aero
@@ -83,7 +83,7 @@ def budgets(cases_csv: str | Path, *, transition: str = "turbulent", coupling: s
         cd_r = [float(r["CD_upper"]), float(r["CD_lower"])]
         cm_r = np.array([float(r["Cm_upper"]), float(r["Cm_lower"])])
         lift_r, drag_r = arm_terms(tail, a, cl_r, cd_r)
-        aero = builtin_aero(tail, span_model="2d", transition=transition, coupling=coupling)
+        aero = builtin_aero(tail, span_model="2d", transition=transition, coupling=coupling, section_data=section_data)
         cl_m, cd_m, cm_m = (_at(aero, x, a, re) for x in (aero.element_cl, aero.element_cd, aero.element_cm))
         lift_m, drag_m = arm_terms(tail, a, cl_m, cd_m)
         rans = (float(lift_r.sum()), float(drag_r.sum()), float((cm_r - lift_r - drag_r).sum()))

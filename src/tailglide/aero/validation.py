@@ -82,9 +82,9 @@ def _part(l1: float, l2: float) -> str:
 
 
 def compare(cases_csv: str | Path, *, transition: str = "turbulent", coupling: str = "none",
-            chord_m: float = 0.2) -> list[Point]:
-    """The built-in 2-D model (``transition``, ``coupling``) at every converged RANS point with
-    alpha <= 10 deg."""
+            section_data: str = "neuralfoil", chord_m: float = 0.2) -> list[Point]:
+    """The built-in 2-D model (``transition``, ``coupling``, ``section_data``) at every converged
+    RANS point with alpha <= 10 deg."""
     from tailglide.aero.builtin import builtin_aero
 
     points = []
@@ -94,7 +94,8 @@ def compare(cases_csv: str | Path, *, transition: str = "turbulent", coupling: s
             continue
         l1, l2 = float(r["l1_c"]), float(r["l2_c"])
         tail = DuctedTail(chord_m=chord_m, gap_m=l1 * chord_m, stagger_m=l2 * chord_m)
-        table = builtin_aero(tail, span_model="2d", transition=transition, coupling=coupling).table
+        table = builtin_aero(tail, span_model="2d", transition=transition, coupling=coupling,
+                             section_data=section_data).table
         cl, cd, cm = (float(v[0]) for v in table.coefficients([math.radians(alpha)], [float(r["reynolds"])]))
         points.append(Point(l1, l2, alpha, _part(l1, l2), float(r["CL"]), float(r["CD"]), float(r["Cm"]), cl, cd, cm))
     return sorted(points, key=lambda p: (p.part != "design", CAMPAIGN_SHAPES.index((p.l1_c, p.l2_c)), p.alpha_deg))

@@ -119,6 +119,10 @@ class Aero(BaseModel):
     """Built-in model only: "circulation" couples the pair viscously (each element's viscous lift
     loss felt by the other, and the couple of their streamwise forces), "none" takes the
     interference from the inviscid pair."""
+    section_data: Literal["neuralfoil", "rans"] = "neuralfoil"
+    """Built-in model only: "neuralfoil" section polars, or "rans": the turbulent ones corrected to
+    the project's own k-omega SST RANS of the isolated section (NACA 0012 only; needs
+    transition = "turbulent")."""
     table: str | None = None
     """Table file (CSV or NetCDF) for ``source = "table"``, relative to the scenario file."""
     surrogate: str | None = None
@@ -142,6 +146,9 @@ class Aero(BaseModel):
         if self.lateral_table is not None and ("\0" in self.lateral_table or not self.lateral_table.strip()):
             raise ValueError(f"lateral_table = {self.lateral_table!r}: allowed: a file path (not empty, without NUL "
                              "characters)")
+        if self.section_data == "rans" and self.transition != "turbulent":
+            raise ValueError(f"section_data = 'rans' with transition = '{self.transition}': the RANS sections are "
+                             "fully turbulent; allowed: transition = 'turbulent'")
         files = {"table": self.table, "surrogate": self.surrogate}
         what = {"table": "a CSV or NetCDF table", "surrogate": "a surrogate file written by 'tailglide surrogate'"}
         if self.source in files and not files[self.source]:

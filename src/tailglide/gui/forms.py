@@ -157,6 +157,7 @@ class ScenarioForm(QWidget):
         self.editor("aero.span_model").setEnabled(source == "builtin")
         self.editor("aero.transition").setEnabled(source == "builtin")
         self.editor("aero.coupling").setEnabled(source == "builtin")
+        self.editor("aero.section_data").setEnabled(source == "builtin")
         self.editor("aero.surrogate").setEnabled(source == "surrogate")
         for key in ("aero.table", "aero.moment_reference_x_m", "aero.moment_reference_z_m"):
             self.editor(key).setEnabled(source == "table")

@@ -75,7 +75,7 @@ def table_preview(scenario: Scenario) -> AeroPreview:
         from tailglide.aero.builtin import builtin_aero
 
         table = builtin_aero(tail, span_model=aero.span_model, transition=aero.transition,
-                             coupling=aero.coupling).table
+                             coupling=aero.coupling, section_data=aero.section_data).table
         return AeroPreview(table, reynolds, f"built-in {aero.span_model}",
                            f"built-in model ({aero.span_model}, {aero.transition} transition), "
                            f"alpha {_range(table)}; plotted at the release Re = {reynolds:.3g}")
