@@ -13,7 +13,8 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
    slope and ``alpha_0`` its zero-lift angle.
 4. **Viscous section data** (NeuralFoil tables, :mod:`tailglide.aero.sections`, free or
    turbulent transition; with ``section_data = "rans"`` the turbulent ones corrected to the
-   project's own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`) at ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
+   project's own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`) at
+   ``alpha_eff``: lift, profile drag, moment, stall and post-stall. With
    turbulent sections each element's profile drag is multiplied by the ratio of its Squire-Young
    drag in the pair to the isolated section's at the same inviscid lift
    (:mod:`tailglide.aero.viscous`; the channel flow between close elements), faded out over the
@@ -157,7 +158,7 @@ def _build(tail: DuctedTail, span_model: str, transition: str, coupling: str = "
 def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: str = "none",
                   section_data: str = "neuralfoil") -> BuiltinAero:
     from tailglide.aero.panel import solve_elements
-    from tailglide.aero.sections import section_polar
+    from tailglide.aero.sections_rans import section_data_polar
 
     c, b = tail.chord_m, tail.span_m
     alpha = np.radians(np.arange(ALPHA_RANGE_DEG[0], ALPHA_RANGE_DEG[1] + 1e-9, ALPHA_STEP_DEG))
@@ -184,7 +185,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     alpha_eff_2d = alpha0 + pair.cl / a_iso
     cm_iso_eff = iso.coefficients(alpha_eff_2d.ravel())[2].reshape(alpha_eff_2d.shape)
     cm_interference = kappa[None, :] * (pair.cm - cm_iso_eff)
-    polar = section_polar(tail.airfoil, transition, section_data)
+    polar = section_data_polar(tail.airfoil, transition, section_data)
     n_re, n_a = reynolds.size, alpha.size
     cd_couple = 0.0
     if coupling == "none":
@@ -285,9 +286,9 @@ def _stall_angles_rad(airfoil: str, transition: str, reynolds: np.ndarray,
 
 @lru_cache(maxsize=8)
 def _stall_angles_cached(airfoil: str, transition: str, reynolds: tuple, section_data: str = "neuralfoil") -> tuple:
-    from tailglide.aero.sections import section_polar
+    from tailglide.aero.sections_rans import section_data_polar
 
-    polar = section_polar(airfoil, transition, section_data)
+    polar = section_data_polar(airfoil, transition, section_data)
     return tuple(polar.alpha_stall_rad(re) for re in reynolds)
 
 

@@ -220,43 +220,17 @@ def _section_polar(code: str, transition: str) -> SectionPolar:
     return _polar_from_dataset(_open(path), code)  # as stored (float32), first use or later
 
 
-@functools.lru_cache(maxsize=8)
-def _rans_polar(code: str) -> SectionPolar:
-    from tailglide.aero.sections_rans import rans_polar
-
-    return rans_polar(_section_polar(code, "turbulent"), code)
-
-
-def section_polar(airfoil: str, transition: str = "free", data: str = "neuralfoil") -> SectionPolar:
+def section_polar(airfoil: str, transition: str = "free") -> SectionPolar:
     """Polar of NACA 4-digit section ``airfoil`` (``"0012"``, ``"NACA2412"``, ...), cached;
-    ``transition`` is ``"free"`` or ``"turbulent"`` (:data:`TRANSITIONS`); ``data`` is
-    ``"neuralfoil"`` or ``"rans"`` (the turbulent polar corrected to the project's own RANS of the
-    section, :mod:`tailglide.aero.sections_rans`; fully turbulent, so ``transition`` must be
-    ``"turbulent"``).
+    ``transition`` is ``"free"`` or ``"turbulent"`` (:data:`TRANSITIONS`).
 
-    Raises ValueError for an invalid designation or setting, and AeroDataError if the section is
-    neither shipped nor cached on disk and NeuralFoil is not installed (or, for ``"rans"``, has no
-    RANS polar shipped).
+    Raises ValueError for an invalid designation, and AeroDataError if the section is neither
+    shipped nor cached on disk and NeuralFoil is not installed.
     """
-    from tailglide.aero.sections_rans import SECTION_DATA
-
-    code, transition = _code(airfoil), _transition(transition)
-    if data not in SECTION_DATA:
-        raise ValueError(f"section_data = {data!r}: allowed: {', '.join(SECTION_DATA)}")
-    if data == "neuralfoil":
-        return _section_polar(code, transition)
-    if transition != "turbulent":
-        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS polar is fully "
-                         "turbulent; allowed: transition = 'turbulent'")
-    return _rans_polar(code)
+    return _section_polar(_code(airfoil), _transition(transition))
 
 
-def _cache_clear() -> None:
-    _section_polar.cache_clear()
-    _rans_polar.cache_clear()
-
-
-section_polar.cache_clear = _cache_clear  # type: ignore[attr-defined]
+section_polar.cache_clear = _section_polar.cache_clear  # type: ignore[attr-defined]
 
 
 def generate_polars(codes, alpha_deg=ALPHA_DEG, log10_re=LOG10_RE, model_size=MODEL_SIZE, transition="free"):

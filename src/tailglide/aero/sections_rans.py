@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tailglide.aero.sections import _TWO_PI, SectionPolar, _cell
+from tailglide.aero.sections import _TWO_PI, SectionPolar, _cell, _code, _transition, section_polar
 from tailglide.errors import AeroDataError
 
 DATA_FILE = Path(__file__).with_name("data") / "sections_rans_naca0012.csv"
@@ -148,3 +148,26 @@ def rans_polar(base: SectionPolar, airfoil: str) -> RansCorrectedPolar:
                               base.cd + on_grid[1], base.cm + on_grid[2],
                               f"{base.source}, corrected to the RANS polar ({DATA_FILE.name})", None,
                               base=base, rans_log10_reynolds=lr, increment=inc)
+
+
+@functools.lru_cache(maxsize=8)
+def _rans_polar(code: str) -> RansCorrectedPolar:
+    return rans_polar(section_polar(code, "turbulent"), code)
+
+
+def section_data_polar(airfoil: str, transition: str = "free", section_data: str = "neuralfoil") -> SectionPolar:
+    """The section polar of the built-in model: :func:`tailglide.aero.sections.section_polar` for
+    ``section_data = "neuralfoil"``, the turbulent one corrected to the shipped RANS polar
+    (:func:`rans_polar`, cached) for ``"rans"``, which needs ``transition = "turbulent"``.
+
+    Raises ValueError for an invalid designation or setting, AeroDataError for a section without
+    data (for ``"rans"``: without a RANS polar shipped)."""
+    code, transition = _code(airfoil), _transition(transition)
+    if section_data not in SECTION_DATA:
+        raise ValueError(f"section_data = {section_data!r}: allowed: {', '.join(SECTION_DATA)}")
+    if section_data == "neuralfoil":
+        return section_polar(code, transition)
+    if transition != "turbulent":
+        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS polar is fully "
+                         "turbulent; allowed: transition = 'turbulent'")
+    return _rans_polar(code)

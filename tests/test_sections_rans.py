@@ -1,0 +1,158 @@
+"""Section polars corrected to the project's own RANS (tailglide.aero.sections_rans,
+``[aero] section_data = "rans"``): the construction rules, the shipped RANS polar, errors, and the
+built-in model's held-out score with them.
+
+References: the shipped RANS cases themselves (src/tailglide/aero/data/sections_rans_naca0012.csv,
+``python scripts/make_rans_sections.py``; OpenFOAM k-omega SST, fully turbulent, coarse level):
+the corrected polar must return them exactly at their angles and Reynolds numbers; the symmetry
+of the NACA 0012 (cl and cm odd in alpha, cd even); the turbulent NeuralFoil polar outside the
+RANS's range. The RANS-against-NeuralFoil numbers and the scores are regression values of shipped
+data: they change when the RANS file or the model changes (and the README with them)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tailglide.aero import sections_rans, validation
+from tailglide.aero.builtin import builtin_aero
+from tailglide.aero.sections_rans import section_data_polar
+from tailglide.config import scenario_from_dict
+from tailglide.errors import AeroDataError, ScenarioError
+from tailglide.geometry import DuctedTail
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "docs" / "data" / "cfd_16shapes_cases.csv"
+RE_CAMPAIGN = 789739.9446515657
+DEG = math.pi / 180.0
+
+
+@pytest.fixture(scope="module")
+def polars():
+    return section_data_polar("0012", "turbulent", "rans"), section_data_polar("0012", "turbulent")
+
+
+def test_shipped_cases_cover_the_reynolds_numbers_and_the_attached_range():
+    """Five Reynolds numbers 2e5 .. 3.2e6, alpha 1..16 deg run at each; converged from 1 deg to at
+    least 14 deg at each (steady SST does not converge at 16 deg at the campaign's)."""
+    points = sections_rans.read_points()["0012"]
+    assert sorted(round(re, -4) for re in points) == [2e5, 4e5, 7.9e5, 1.6e6, 3.2e6]
+    for re, by_alpha in points.items():
+        assert sorted(by_alpha) == [float(a) for a in range(1, 17)]
+        angles, _ = sections_rans.attached_run(by_alpha)
+        assert angles[0] == 1.0 and angles[-1] >= 14.0, re
+
+
+def test_polar_is_the_rans_at_its_cases(polars):
+    rans, _ = polars
+    for re, by_alpha in sections_rans.read_points()["0012"].items():
+        angles, values = sections_rans.attached_run(by_alpha)
+        got = np.column_stack(rans.coefficients(angles * DEG, re))
+        np.testing.assert_allclose(got, values, rtol=0, atol=1e-12)
+
+
+def test_symmetry_and_the_fade_to_neuralfoil(polars):
+    """cl and cm odd, cd even in alpha (the NeuralFoil polar is); beyond the last converged angle
+    + FADE_DEG the polar is NeuralFoil's again, and halfway the increment is halved."""
+    rans, nf = polars
+    a = np.radians(np.arange(0.25, 30.0, 0.5))
+    for re in (2.0e5, RE_CAMPAIGN, 3.2e6):
+        d_pos = np.array(rans.coefficients(a, re)) - np.array(nf.coefficients(a, re))
+        d_neg = np.array(rans.coefficients(-a, re)) - np.array(nf.coefficients(-a, re))
+        np.testing.assert_allclose(d_neg, d_pos * np.array([-1.0, 1.0, -1.0])[:, None], atol=1e-12)
+    last = sections_rans.attached_run(sections_rans.read_points()["0012"][RE_CAMPAIGN])[0][-1]
+    far = np.radians(np.arange(last + sections_rans.FADE_DEG, 180.0, 0.5))
+    np.testing.assert_array_equal(np.array(rans.coefficients(far, RE_CAMPAIGN)),
+                                  np.array(nf.coefficients(far, RE_CAMPAIGN)))
+    at_last = np.array(rans.coefficients(last * DEG, RE_CAMPAIGN)) - np.array(nf.coefficients(last * DEG, RE_CAMPAIGN))
+    mid = (last + 0.5 * sections_rans.FADE_DEG) * DEG
+    halfway = np.array(rans.coefficients(mid, RE_CAMPAIGN)) - np.array(nf.coefficients(mid, RE_CAMPAIGN))
+    np.testing.assert_allclose(halfway, 0.5 * at_last, atol=1e-12)
+
+
+def test_reynolds_numbers_beyond_the_rans_take_the_nearest_increment(polars):
+    rans, nf = polars
+    a = np.radians([2.0, 6.0, 10.0])
+    points = sections_rans.read_points()["0012"]
+    for inside, outside in ((min(points), 3.0e4), (max(points), 5.0e6)):
+        inc_in = np.array(rans.coefficients(a, inside)) - np.array(nf.coefficients(a, inside))
+        inc_out = np.array(rans.coefficients(a, outside)) - np.array(nf.coefficients(a, outside))
+        np.testing.assert_allclose(inc_out, inc_in, atol=1e-12)
+
+
+def test_grid_arrays_agree_with_the_lookup(polars):
+    """The arrays on the polar's own grid hold the same sum (exact at the grid's nodes where the
+    increment's Reynolds interpolation is linear in both)."""
+    rans, _ = polars
+    j = int(np.argmin(np.abs(rans.log10_reynolds - math.log10(RE_CAMPAIGN))))
+    re = 10.0 ** rans.log10_reynolds[j]
+    got = rans.coefficients(rans.alpha_rad, re)
+    for k, array in enumerate((rans.cl, rans.cd, rans.cm)):
+        np.testing.assert_allclose(got[k], array[j], atol=1e-12)
+
+
+def test_sst_moment_and_lift_against_neuralfoil(polars):
+    """The disagreement the option exists for (README): at the campaign's Reynolds number SST's
+    viscous moment is 1.5-2x below NeuralFoil's at 8-12 deg, and its lift is above it from 11 deg."""
+    rans, nf = polars
+    a = np.radians([8.0, 10.0, 12.0])
+    cm_r, cm_n = rans.coefficients(a, RE_CAMPAIGN)[2], nf.coefficients(a, RE_CAMPAIGN)[2]
+    assert np.all((cm_n / cm_r > 1.5) & (cm_n / cm_r < 2.2))
+    b = np.radians([11.0, 12.0, 13.0, 14.0])
+    assert np.all(rans.coefficients(b, RE_CAMPAIGN)[0] > nf.coefficients(b, RE_CAMPAIGN)[0] + 0.03)
+    assert rans.alpha_stall_rad(RE_CAMPAIGN) > nf.alpha_stall_rad(RE_CAMPAIGN) - 1e-9
+
+
+def test_settings_and_errors():
+    base = {"shape": {"l1_c": 1.0, "l2_c": 0.0}}
+    s = scenario_from_dict({**base, "aero": {"transition": "turbulent", "section_data": "rans"}})
+    assert s.aero.section_data == "rans" and scenario_from_dict(base).aero.section_data == "neuralfoil"
+    with pytest.raises(ScenarioError, match="section_data = 'rans' with transition = 'free'"):
+        scenario_from_dict({**base, "aero": {"section_data": "rans"}})
+    with pytest.raises(ScenarioError, match="section_data"):
+        scenario_from_dict({**base, "aero": {"transition": "turbulent", "section_data": "xfoil"}})
+    tail = DuctedTail(chord_m=0.2, gap_m=0.2, stagger_m=0.0)
+    with pytest.raises(ValueError, match="allowed: transition = 'turbulent'"):
+        builtin_aero(tail, section_data="rans")
+    with pytest.raises(ValueError, match="section_data = 'cfd': allowed: neuralfoil, rans"):
+        builtin_aero(tail, transition="turbulent", section_data="cfd")
+    with pytest.raises(AeroDataError, match="NACA 2412.*shipped: NACA 0012"):
+        section_data_polar("2412", "turbulent", "rans")
+
+
+def test_tables_differ_only_by_the_sections():
+    """The RANS sections change the table (the source says so) and cache apart from NeuralFoil's."""
+    tail = DuctedTail(chord_m=0.2, gap_m=0.2, stagger_m=0.0)
+    a = builtin_aero(tail, span_model="2d", transition="turbulent").table
+    b = builtin_aero(tail, span_model="2d", transition="turbulent", section_data="rans").table
+    assert "rans sections" in b.source and "rans sections" not in a.source
+    cm_a = a.coefficients([10 * DEG], [RE_CAMPAIGN])[2][0]
+    cm_b = b.coefficients([10 * DEG], [RE_CAMPAIGN])[2][0]
+    assert cm_b < cm_a - 0.005  # SST's smaller section moment
+
+
+@pytest.fixture(scope="module")
+def scored():
+    return {f"turbulent, rans sections{' + coupling' if c != 'none' else ''}":
+            validation.compare(CASES, transition="turbulent", coupling=c, section_data="rans")
+            for c in ("none", "circulation")}
+
+
+def test_held_out_score_with_rans_sections(scored):
+    """Held-out shapes (32 points), RANS sections: Cm within 0.01 at 23 without the coupling (17
+    with NeuralFoil's), 27 with it (25 with NeuralFoil's); CL and CD as with NeuralFoil's."""
+    none, coupled = scored.values()
+    counts = {name: tuple(sum(getattr(p, k) for p in pts if p.part == "held-out") for k in ("cl_ok", "cd_ok", "cm_ok"))
+              for name, pts in scored.items()}
+    assert counts == dict(zip(scored, [(28, 32, 23), (28, 32, 27)]))
+    s = validation.score(coupled, "held-out")
+    assert s["cm_abs_rms"] == pytest.approx(0.0080, abs=5e-5)
+    assert s["cm_abs_max"] == pytest.approx(0.0235, abs=5e-5)
+
+
+def test_readme_prints_the_rans_section_tables(scored):
+    readme = (ROOT / "README.md").read_text()
+    assert validation.score_table(scored) in readme
