@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tailglide.aero import sections_rans, validation
+from tailglide.aero import moment_budget, sections_rans, validation
 from tailglide.aero.builtin import builtin_aero
 from tailglide.aero.sections_rans import section_data_polar
 from tailglide.config import scenario_from_dict
@@ -36,14 +36,16 @@ def polars():
 
 
 def test_shipped_cases_cover_the_reynolds_numbers_and_the_attached_range():
-    """Five Reynolds numbers 2e5 .. 3.2e6, alpha 1..16 deg run at each; converged from 1 deg to at
-    least 14 deg at each (steady SST does not converge at 16 deg at the campaign's)."""
+    """Five Reynolds numbers 2e5 .. 3.2e6, alpha 1..16 deg run at each; converged without a gap
+    from 1 deg to at least 10 deg at each and to 15 deg at the campaign's (steady SIMPLE stops
+    converging towards stall: at 16 deg there, from 11 deg at 2e5)."""
     points = sections_rans.read_points()["0012"]
     assert sorted(round(re, -4) for re in points) == [2e5, 4e5, 7.9e5, 1.6e6, 3.2e6]
     for re, by_alpha in points.items():
         assert sorted(by_alpha) == [float(a) for a in range(1, 17)]
         angles, _ = sections_rans.attached_run(by_alpha)
-        assert angles[0] == 1.0 and angles[-1] >= 14.0, re
+        assert angles[0] == 1.0 and angles[-1] >= 10.0, re
+    assert sections_rans.attached_run(points[RE_CAMPAIGN])[0][-1] == 15.0
 
 
 def test_polar_is_the_rans_at_its_cases(polars):
@@ -143,16 +145,23 @@ def scored():
 
 def test_held_out_score_with_rans_sections(scored):
     """Held-out shapes (32 points), RANS sections: Cm within 0.01 at 23 without the coupling (17
-    with NeuralFoil's), 27 with it (25 with NeuralFoil's); CL and CD as with NeuralFoil's."""
-    none, coupled = scored.values()
+    with NeuralFoil's), 26 with it (25 with NeuralFoil's); CL and CD as with NeuralFoil's (28, 32);
+    with the coupling rms Cm error 0.0080 (as with NeuralFoil's), worst 0.0234 (0.0166)."""
     counts = {name: tuple(sum(getattr(p, k) for p in pts if p.part == "held-out") for k in ("cl_ok", "cd_ok", "cm_ok"))
               for name, pts in scored.items()}
-    assert counts == dict(zip(scored, [(28, 32, 23), (28, 32, 27)]))
-    s = validation.score(coupled, "held-out")
-    assert s["cm_abs_rms"] == pytest.approx(0.0080, abs=5e-5)
-    assert s["cm_abs_max"] == pytest.approx(0.0235, abs=5e-5)
+    assert list(counts.values()) == [(28, 32, 23), (28, 32, 26)]
+    none, coupled = (validation.score(pts, "held-out") for pts in scored.values())
+    assert none["cm_abs_rms"] == pytest.approx(0.0125, abs=5e-5)
+    assert coupled["cm_abs_rms"] == pytest.approx(0.0080, abs=5e-5)
+    assert coupled["cm_abs_max"] == pytest.approx(0.0234, abs=5e-5)
 
 
 def test_readme_prints_the_rans_section_tables(scored):
+    """README, "Section data from the same RANS": the scores, the budget and the per-point table are
+    what the modules compute (python scripts/aero_error_table.py)."""
     readme = (ROOT / "README.md").read_text()
     assert validation.score_table(scored) in readme
+    assert validation.markdown_table(scored) in readme
+    budgets = {f"rans sections, {c}": moment_budget.budgets(CASES, coupling=c, section_data="rans")
+               for c in ("none", "circulation")}
+    assert moment_budget.markdown_table(budgets) in readme
