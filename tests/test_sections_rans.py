@@ -12,6 +12,9 @@ data: they change when the RANS file or the model changes (and the README with t
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -165,3 +168,52 @@ def test_readme_prints_the_rans_section_tables(scored):
     budgets = {f"rans sections, {c}": moment_budget.budgets(CASES, coupling=c, section_data="rans")
                for c in ("none", "circulation")}
     assert moment_budget.markdown_table(budgets) in readme
+
+
+def _fake_tailglide(bin_dir: Path) -> None:
+    """A stand-in ``tailglide`` on PATH for the script: ``cfd run --single ... --alpha A,B --reynolds R
+    --out DIR`` writes one result.json per angle (CL = 0.1 alpha; 13 deg does not converge)."""
+    script = bin_dir / "tailglide"
+    script.write_text(f"""#!{sys.executable}
+import json, sys
+from pathlib import Path
+args = sys.argv[1:]
+opt = {{args[i]: args[i + 1] for i in range(len(args) - 1) if args[i].startswith("--")}}
+assert args[:2] == ["cfd", "run"] and opt["--single"] == "0012" and opt["--level"] == "coarse", args
+for a in (float(x) for x in opt["--alpha"].split(",")):
+    case = Path(opt["--out"]) / f"alpha_{{a:+06.2f}}"
+    case.mkdir(parents=True)
+    ok = a != 13.0
+    r = {{"alpha_deg": a, "status": "converged" if ok else "not converged", "iterations": 300 if ok else 3000,
+         "CL": 0.1 * a if ok else float("nan"), "CD": 0.01, "Cm": 0.001 * a, "reynolds": float(opt["--reynolds"])}}
+    (case / "result.json").write_text(json.dumps(r))
+""")
+    script.chmod(0o755)
+
+
+def test_make_rans_sections_script_runs_what_is_missing_and_collects(tmp_path):
+    """``python scripts/make_rans_sections.py --work DIR`` (README) end to end with a stand-in solver:
+    every (Reynolds number, angle) run once, a second call runs nothing, the CSV reads back with the
+    failed case kept and the attached run stopping before it."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    _fake_tailglide(bin_dir)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}"}
+    out, work = tmp_path / "rans.csv", tmp_path / "work"
+    cmd = [sys.executable, str(ROOT / "scripts" / "make_rans_sections.py"), "--work", str(work), "--csv", str(out)]
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert len(list(work.glob("*/alpha_*/result.json"))) == 80 and "not run yet" not in p.stderr
+    first = out.read_text()
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and out.read_text() == first
+    assert len(list(work.glob("*/alpha_*/result.json"))) == 80  # nothing run twice
+    sections_rans.read_points.cache_clear()
+    try:
+        points = sections_rans.read_points(out)
+    finally:
+        sections_rans.read_points.cache_clear()
+    assert sorted(points) == ["0012"] and len(points["0012"]) == 5
+    by_alpha = points["0012"][RE_CAMPAIGN]
+    assert by_alpha[13.0] is None and by_alpha[12.0] == pytest.approx((1.2, 0.01, 0.012))
+    assert list(sections_rans.attached_run(by_alpha)[0]) == [float(a) for a in range(1, 13)]
