@@ -217,3 +217,15 @@ def test_make_rans_sections_script_runs_what_is_missing_and_collects(tmp_path):
     by_alpha = points["0012"][RE_CAMPAIGN]
     assert by_alpha[13.0] is None and by_alpha[12.0] == pytest.approx((1.2, 0.01, 0.012))
     assert list(sections_rans.attached_run(by_alpha)[0]) == [float(a) for a in range(1, 13)]
+
+
+def test_a_damaged_rans_file_is_one_clear_error(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("airfoil,reynolds,alpha_deg,status,iterations,cl,cd,cm\n0012,8e5,4,converged,300,0.4,x,0.003\n")
+    with pytest.raises(AeroDataError, match="data row 1: could not convert"):
+        sections_rans.read_points(path)
+    path.write_text("airfoil,reynolds,alpha_deg,status,iterations,cl,cd,cm\n0012,8e5,4,converged,300,nan,0.01,0.003\n")
+    with pytest.raises(AeroDataError, match="data row 1: a converged case with a non-finite"):
+        sections_rans.read_points(path)
+    with pytest.raises(AeroDataError, match="cannot read"):
+        sections_rans.read_points(tmp_path / "missing.csv")

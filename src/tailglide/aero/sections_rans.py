@@ -2,8 +2,9 @@
 
 The built-in model's section data are NeuralFoil's; the RANS it is scored against (k-omega SST,
 fully turbulent) disagrees with NeuralFoil and XFOIL on the isolated section itself: SST's
-viscous nose-up moment is 1.5-2 times smaller (NACA 0012 at Re 7.9e5: cm 0.0077 against 0.0132 at
-8 deg) and its lift goes on rising where NeuralFoil's levels off (1.29 against 1.19 at 14 deg).
+viscous nose-up moment is 1.7-2.1 times smaller at 8-12 deg (NACA 0012 at Re 7.9e5: cm 0.0078
+against 0.0132 at 8 deg) and its lift goes on rising where NeuralFoil's levels off (1.29 against
+1.19 at 14 deg).
 Neither is known to be the truth for a decoy nobody has tested; for a like-for-like comparison
 with the RANS, and for users who trust it more, this module builds the section polar from the
 same RANS run on the isolated section (``data/sections_rans_naca0012.csv``, made by
@@ -21,8 +22,8 @@ range):
   (AeroSandbox's 360-degree model) again;
 * between Reynolds numbers run, linear in log10 Re; below the lowest and above the highest, the
   increment of the nearest one (the table runs from 3.2e4 to 5.6e6);
-* the polar is NeuralFoil plus that increment, so at the RANS's angles and Reynolds numbers it
-  is the RANS (to the float32 rounding of the shipped NeuralFoil table).
+* the polar is NeuralFoil plus that increment, looked up at the RANS's own Reynolds numbers, so
+  at the RANS's angles and Reynolds numbers it returns the RANS.
 """
 
 from __future__ import annotations
@@ -54,9 +55,16 @@ def read_points(path: str | Path = DATA_FILE) -> dict:
             rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
     except OSError as exc:
         raise AeroDataError(f"section_data = 'rans': cannot read {str(path)!r} ({exc.strerror or exc})") from exc
-    for r in rows:
-        values = (float(r["cl"]), float(r["cd"]), float(r["cm"])) if r["status"] == "converged" else None
-        out.setdefault(r["airfoil"], {}).setdefault(float(r["reynolds"]), {})[float(r["alpha_deg"])] = values
+    for n, r in enumerate(rows, start=1):
+        try:
+            values = (float(r["cl"]), float(r["cd"]), float(r["cm"])) if r["status"] == "converged" else None
+            key = float(r["reynolds"]), float(r["alpha_deg"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise AeroDataError(f"{str(path)!r}, data row {n}: {exc}; allowed: the columns "
+                                "airfoil, reynolds, alpha_deg, status, iterations, cl, cd, cm with numbers") from exc
+        if values is not None and not all(np.isfinite(values)):
+            raise AeroDataError(f"{str(path)!r}, data row {n}: a converged case with a non-finite coefficient")
+        out.setdefault(r["airfoil"], {}).setdefault(key[0], {})[key[1]] = values
     return out
 
 
@@ -118,8 +126,7 @@ def rans_polar(base: SectionPolar, airfoil: str) -> RansCorrectedPolar:
     by_re = read_points().get(airfoil)
     if by_re is None:
         raise AeroDataError(f"section_data = 'rans', airfoil = 'NACA {airfoil}': no RANS polar is shipped for it; "
-                            f"shipped: {', '.join(f'NACA {a}' for a in rans_airfoils())} "
-                            "(scripts/make_rans_sections.py makes one)")
+                            f"shipped: {', '.join(f'NACA {a}' for a in rans_airfoils())}")
     if not airfoil.startswith("00"):
         raise AeroDataError(f"section_data = 'rans', airfoil = 'NACA {airfoil}': the RANS polar is mirrored to "
                             "negative angles, which holds for symmetric sections (NACA 00xx) only")
