@@ -229,3 +229,16 @@ def test_a_damaged_rans_file_is_one_clear_error(tmp_path):
         sections_rans.read_points(path)
     with pytest.raises(AeroDataError, match="cannot read"):
         sections_rans.read_points(tmp_path / "missing.csv")
+
+
+def test_scenario_section_data_reaches_the_flight():
+    """[aero] section_data = "rans" flies the RANS-corrected table (its source says so), and the
+    glide differs from the NeuralFoil one with the same transition."""
+    import tailglide
+
+    sc = tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml").replace(
+        aero={"transition": "turbulent"}, solver={"output_interval_s": 0.5})
+    nf = tailglide.simulate(sc)
+    rans = tailglide.simulate(sc.replace(aero={"transition": "turbulent", "section_data": "rans"}))
+    assert "rans sections" in rans.attrs["aero_source"] and "rans sections" not in nf.attrs["aero_source"]
+    assert abs(rans.attrs["range_at_crossing_m"] - nf.attrs["range_at_crossing_m"]) > 0.1
