@@ -232,8 +232,9 @@ def test_a_damaged_rans_file_is_one_clear_error(tmp_path):
 
 
 def test_scenario_section_data_reaches_the_flight():
-    """[aero] section_data = "rans" flies the RANS-corrected table (its source says so), and the
-    glide differs from the NeuralFoil one with the same transition."""
+    """[aero] section_data = "rans" flies the RANS-corrected table (its source says so). README:
+    the baseline (3-D, turbulent sections) flies 453.5 m at T_b with it, 449.7 m with NeuralFoil's
+    (regression values to the 0.1 m printed; they move with the model or the section data)."""
     import tailglide
 
     sc = tailglide.load_scenario(ROOT / "examples" / "paper_baseline.toml").replace(
@@ -241,4 +242,7 @@ def test_scenario_section_data_reaches_the_flight():
     nf = tailglide.simulate(sc)
     rans = tailglide.simulate(sc.replace(aero={"transition": "turbulent", "section_data": "rans"}))
     assert "rans sections" in rans.attrs["aero_source"] and "rans sections" not in nf.attrs["aero_source"]
-    assert abs(rans.attrs["range_at_crossing_m"] - nf.attrs["range_at_crossing_m"]) > 0.1
+    assert rans.attrs["range_at_crossing_m"] == pytest.approx(453.5, abs=0.05)
+    assert nf.attrs["range_at_crossing_m"] == pytest.approx(449.7, abs=0.05)
+    assert rans.attrs["height_at_crossing_m"] == pytest.approx(107.0, abs=0.05)
+    assert nf.attrs["height_at_crossing_m"] == pytest.approx(109.2, abs=0.05)
