@@ -246,3 +246,19 @@ def test_scenario_section_data_reaches_the_flight():
     assert nf.attrs["range_at_crossing_m"] == pytest.approx(449.7, abs=0.05)
     assert rans.attrs["height_at_crossing_m"] == pytest.approx(107.0, abs=0.05)
     assert nf.attrs["height_at_crossing_m"] == pytest.approx(109.2, abs=0.05)
+
+
+def test_in_3d_the_section_data_are_not_the_miss():
+    """README: the built-in 3-D model's baseline Cm at 8 deg, 0.0159 with NeuralFoil's turbulent
+    sections and 0.0143 with the RANS ones, against 0.0336 in the 3-D RANS (docs/data/cfd3d,
+    medium level; regression values to the digits printed)."""
+    import csv
+
+    with open(ROOT / "docs" / "data" / "cfd3d" / "polar_baseline_medium.csv") as fh:
+        rans = {float(r["alpha_deg"]): float(r["Cm"]) for r in csv.DictReader(fh) if r["status"] == "converged"}
+    assert rans[8.0] == pytest.approx(0.0336, abs=5e-5)
+    tail = DuctedTail(chord_m=0.2, gap_m=0.2, stagger_m=0.0)
+    cm = {d: float(builtin_aero(tail, span_model="3d", transition="turbulent", section_data=d).table.coefficients(
+        [8 * DEG], [RE_CAMPAIGN])[2][0]) for d in ("neuralfoil", "rans")}
+    assert cm["neuralfoil"] == pytest.approx(0.0159, abs=5e-5)
+    assert cm["rans"] == pytest.approx(0.0143, abs=5e-5)
