@@ -262,3 +262,25 @@ def test_in_3d_the_section_data_are_not_the_miss():
         [8 * DEG], [RE_CAMPAIGN])[2][0]) for d in ("neuralfoil", "rans")}
     assert cm["neuralfoil"] == pytest.approx(0.0159, abs=5e-5)
     assert cm["rans"] == pytest.approx(0.0143, abs=5e-5)
+
+
+def test_cache_key_follows_the_rans_data(tmp_path, monkeypatch):
+    """A cached table of the RANS sections is not reused after the RANS file or the construction
+    changes (its mtime and sections_rans.VERSION are in the key), nor for NeuralFoil's sections."""
+    from tailglide.aero import builtin
+
+    tail = DuctedTail(chord_m=0.2, gap_m=0.2, stagger_m=0.0)
+
+    def key(section_data):
+        return builtin._cache_key(tail, "2d", "turbulent", "none", section_data)
+
+    shipped = key("rans")
+    assert shipped != key("neuralfoil")
+    monkeypatch.setattr(sections_rans, "VERSION", sections_rans.VERSION + "+1")
+    assert key("rans") != shipped
+    monkeypatch.undo()
+    copy = tmp_path / sections_rans.DATA_FILE.name
+    copy.write_bytes(sections_rans.DATA_FILE.read_bytes())
+    os.utime(copy, ns=(1, 1))
+    monkeypatch.setattr(sections_rans, "DATA_FILE", copy)
+    assert key("rans") != shipped

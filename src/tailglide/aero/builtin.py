@@ -391,7 +391,8 @@ def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str
 
     data_file = sections.DATA_FILES[transition]
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
-    extra = [] if section_data == "neuralfoil" else [section_data, sections_rans.DATA_FILE.stat().st_mtime_ns]
+    extra = ([] if section_data == "neuralfoil" else
+             [section_data, sections_rans.VERSION, sections_rans.DATA_FILE.stat().st_mtime_ns])
     key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
                       span_model, transition, *([coupling] if coupling != "none" else []), *extra,
                       ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])

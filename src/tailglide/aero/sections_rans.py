@@ -43,6 +43,8 @@ DATA_FILE = Path(__file__).with_name("data") / "sections_rans_naca0012.csv"
 SECTION_DATA = ("neuralfoil", "rans")
 #: Angle range [deg] over which the RANS increment fades to zero beyond the last converged angle.
 FADE_DEG = 4.0
+#: Version of the construction below (part of the built-in model's cache key with the data file).
+VERSION = "1"
 
 
 @functools.lru_cache(maxsize=1)
