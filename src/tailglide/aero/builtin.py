@@ -98,7 +98,7 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
     own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`)."""
     from tailglide.aero.coupling import COUPLINGS
     from tailglide.aero.sections import TRANSITIONS
-    from tailglide.aero.sections_rans import SECTION_DATA
+    from tailglide.aero.sections_rans import check_setting
 
     if span_model not in SPAN_MODELS:
         raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
@@ -106,11 +106,7 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
         raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
-    if section_data not in SECTION_DATA:
-        raise ValueError(f"section_data = {section_data!r}: allowed: {', '.join(SECTION_DATA)}")
-    if section_data == "rans" and transition != "turbulent":
-        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS sections are fully "
-                         "turbulent; allowed: transition = 'turbulent'")
+    check_setting(section_data, transition)
     tail.check_clearance()
     if not use_cache:
         return _build(tail, span_model, transition, coupling, section_data)

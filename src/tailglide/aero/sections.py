@@ -95,17 +95,24 @@ class SectionPolar:
         if np.any(re <= 0.0):
             raise ValueError("reynolds: must be > 0")
         a, re = np.broadcast_arrays(a, re)
-        ag, rg = self.alpha_rad, self.log10_reynolds
-        if self.periodic:
-            a = ag[0] + np.mod(a - ag[0], _TWO_PI)
-        i, fa, bad_a = _cell(a, ag[0], ag[-1], ag.size)
+        rg = self.log10_reynolds
+        i, i1, fa, bad_a = self.alpha_cell(a)
         j, fr, bad_r = _cell(np.log10(re), rg[0], rg[-1], rg.size)
-        i1, j1 = np.minimum(i + 1, ag.size - 1), np.minimum(j + 1, rg.size - 1)
+        j1 = np.minimum(j + 1, rg.size - 1)
         out = []
         for t in (self.cl, self.cd, self.cm):
             v = (1 - fr) * ((1 - fa) * t[j, i] + fa * t[j, i1]) + fr * ((1 - fa) * t[j1, i] + fa * t[j1, i1])
             out.append(np.where(bad_a | bad_r, np.nan, v))
         return out[0], out[1], out[2]
+
+    def alpha_cell(self, alpha_rad: np.ndarray):
+        """``(i, i1, fraction, non_finite)``: the alpha grid cell of each angle [rad] (wrapped into
+        a full-circle grid, else clamped to its ends), as :meth:`coefficients` interpolates."""
+        ag = self.alpha_rad
+        if self.periodic:
+            alpha_rad = ag[0] + np.mod(alpha_rad - ag[0], _TWO_PI)
+        i, fa, bad = _cell(alpha_rad, ag[0], ag[-1], ag.size)
+        return i, np.minimum(i + 1, ag.size - 1), fa, bad
 
     def _stall(self, reynolds) -> tuple[float, float]:
         if np.ndim(reynolds) != 0:

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tailglide.aero.sections import _TWO_PI, SectionPolar, _cell, _code, _transition, section_polar
+from tailglide.aero.sections import SectionPolar, _code, _transition, section_polar
 from tailglide.errors import AeroDataError
 
 DATA_FILE = Path(__file__).with_name("data") / "sections_rans_naca0012.csv"
@@ -104,11 +104,7 @@ class RansCorrectedPolar(SectionPolar):
     def coefficients(self, alpha_rad, reynolds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         out = self.base.coefficients(alpha_rad, reynolds)
         a, re = np.broadcast_arrays(np.asarray(alpha_rad, dtype=float), np.asarray(reynolds, dtype=float))
-        ag = self.alpha_rad
-        if self.periodic:
-            a = ag[0] + np.mod(a - ag[0], _TWO_PI)
-        i, fa, bad = _cell(a, ag[0], ag[-1], ag.size)
-        i1 = np.minimum(i + 1, ag.size - 1)
+        i, i1, fa, bad = self.alpha_cell(a)
         lr = self.rans_log10_reynolds  # the increment of the nearest one beyond their range
         x = np.clip(np.log10(np.where(re > 0.0, re, 1.0)), lr[0], lr[-1])
         j = np.clip(np.searchsorted(lr, x, side="right") - 1, 0, max(lr.size - 2, 0))
@@ -164,6 +160,16 @@ def _rans_polar(code: str) -> RansCorrectedPolar:
     return rans_polar(section_polar(code, "turbulent"), code)
 
 
+def check_setting(section_data: str, transition: str) -> None:
+    """ValueError naming the key unless ``section_data`` is one of :data:`SECTION_DATA` and, for
+    ``"rans"`` (fully turbulent), ``transition`` is ``"turbulent"``."""
+    if section_data not in SECTION_DATA:
+        raise ValueError(f"section_data = {section_data!r}: allowed: {', '.join(SECTION_DATA)}")
+    if section_data == "rans" and transition != "turbulent":
+        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS sections are fully "
+                         "turbulent; allowed: transition = 'turbulent'")
+
+
 def section_data_polar(airfoil: str, transition: str = "free", section_data: str = "neuralfoil") -> SectionPolar:
     """The section polar of the built-in model: :func:`tailglide.aero.sections.section_polar` for
     ``section_data = "neuralfoil"``, the turbulent one corrected to the shipped RANS polar
@@ -172,11 +178,5 @@ def section_data_polar(airfoil: str, transition: str = "free", section_data: str
     Raises ValueError for an invalid designation or setting, AeroDataError for a section without
     data (for ``"rans"``: without a RANS polar shipped)."""
     code, transition = _code(airfoil), _transition(transition)
-    if section_data not in SECTION_DATA:
-        raise ValueError(f"section_data = {section_data!r}: allowed: {', '.join(SECTION_DATA)}")
-    if section_data == "neuralfoil":
-        return section_polar(code, transition)
-    if transition != "turbulent":
-        raise ValueError(f"section_data = 'rans' with transition = {transition!r}: the RANS polar is fully "
-                         "turbulent; allowed: transition = 'turbulent'")
-    return _rans_polar(code)
+    check_setting(section_data, transition)
+    return section_polar(code, transition) if section_data == "neuralfoil" else _rans_polar(code)

@@ -209,12 +209,12 @@ def _fly_missing(plan: Plan, done: dict, store: CampaignStore | None, source_arg
     """Fly the chunks that ``done`` lacks, storing each as it finishes; ``done`` complete.
 
     Each chunk goes to its chunk file (the resume insurance) and then into ``regions`` (the result
-    file written by region, given with ``store``; chunks already on disk are written into it first). In process this is
-    done on a writer thread while the next chunk flies: the writes are mostly the copy into the
-    page cache and the wait for the disk, which then hide behind the integrator. ``on_chunk``
-    follows each chunk's write, so in process it comes one chunk late (after the next chunk is
-    flown); the progress and the cancel check follow each flown chunk. An interruption waits for
-    the write under way, so every flown chunk is kept. On Dask the main process is idle while the
+    file written by region, given with ``store``; chunks already on disk are written into it
+    first). In process this is done on a writer thread while the next chunk flies: the writes are
+    mostly the copy into the page cache and the wait for the disk, which then hide behind the
+    integrator. ``on_chunk`` follows each chunk's write, so in process it comes one chunk late
+    (after the next chunk is flown); the progress and the cancel check follow each flown chunk. An
+    interruption waits for the write under way, so every flown chunk is kept. On Dask the main process is idle while the
     workers fly, and writes each chunk as it arrives."""
     ranges = _todo(done, plan.n_samples, plan.chunk_size)
     flights = sum(stop - start for start, (stop, _) in done.items())
