@@ -61,7 +61,7 @@ def test_readme_command_is_in_the_readme_and_runs(readme_run):
     assert result.exit_code == 0, result.output
     assert README_COMMAND in (ROOT / "README.md").read_text()
     assert out.is_file() and out.with_suffix(".md").is_file()
-    assert "MFK: 328 built-in (3d, turbulent) + 8 CFD samples, inputs l1_c, l2_c, alpha_deg" in result.output
+    assert "MFK: 328 built-in (3d, turbulent transition) + 8 CFD samples, inputs l1_c, l2_c, alpha_deg" in result.output
     assert "leave-one-point-out over 8 CFD samples (2 shapes)" in result.output
 
 

@@ -96,6 +96,16 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
     (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`);
     ``section_data``: ``"neuralfoil"`` or ``"rans"`` (turbulent sections corrected to the project's
     own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`)."""
+    check_options(span_model, transition, coupling, section_data)
+    tail.check_clearance()
+    if not use_cache:
+        return _build(tail, span_model, transition, coupling, section_data)
+    return _cached(tail, span_model, transition, coupling, section_data)
+
+
+def check_options(span_model: str = "3d", transition: str = "free", coupling: str = "none",
+                  section_data: str = "neuralfoil") -> None:
+    """Refuse a setting of the built-in model outside the allowed ones (ValueError naming it)."""
     from tailglide.aero.coupling import COUPLINGS
     from tailglide.aero.sections import TRANSITIONS
     from tailglide.aero.sections_rans import check_setting
@@ -107,10 +117,20 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
     check_setting(section_data, transition)
-    tail.check_clearance()
-    if not use_cache:
-        return _build(tail, span_model, transition, coupling, section_data)
-    return _cached(tail, span_model, transition, coupling, section_data)
+
+
+def options_note(transition: str = "free", coupling: str = "none", section_data: str = "neuralfoil") -> str:
+    """The settings that differ from the defaults, each followed by ", " (e.g. "turbulent
+    transition, circulation coupling, "; "" for the defaults)."""
+    return ("" if transition == "free" else f"{transition} transition, ") + \
+        ("" if coupling == "none" else f"{coupling} coupling, ") + \
+        ("" if section_data == "neuralfoil" else f"{section_data} sections, ")
+
+
+def describe_options(span_model: str = "3d", transition: str = "free", coupling: str = "none",
+                     section_data: str = "neuralfoil") -> str:
+    """The span model and the settings that differ from the defaults: "3d", "2d, turbulent transition"."""
+    return (f"{span_model}, " + options_note(transition, coupling, section_data))[:-2]
 
 
 @lru_cache(maxsize=64)
@@ -219,8 +239,7 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     table = AeroTable(
         alpha, np.log10(reynolds), cl_tot, cd_tot, cm_tot, 0.0, tail.reference_area_m2, c,
         moment_reference_m=np.zeros(2),
-        source=f"built-in ({span_model}, {_transition_note(transition)}{_coupling_note(coupling)}"
-               f"{_section_note(section_data)}NACA {tail.airfoil}, "
+        source=f"built-in ({span_model}, {options_note(transition, coupling, section_data)}NACA {tail.airfoil}, "
                f"L1 = {tail.gap_chords:.4g} c, L2 = {tail.stagger_chords:.4g} c)",
     )
     return BuiltinAero(tail, span_model, table, kappa, el_cl, el_cd, np.broadcast_to(alpha_eff, (n_re, n_a, 2)).copy(),
@@ -296,18 +315,6 @@ def _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) -> np.ndarray:
 
     ratio = pair_drag_ratio(pair, iso, alpha, alpha_eff_2d)
     return np.column_stack([np.interp(alpha_eff[:, i], alpha_eff_2d[:, i], ratio[:, i]) for i in range(2)])
-
-
-def _transition_note(transition: str) -> str:
-    return "" if transition == "free" else f"{transition} transition, "
-
-
-def _coupling_note(coupling: str) -> str:
-    return "" if coupling == "none" else f"{coupling} coupling, "
-
-
-def _section_note(section_data: str) -> str:
-    return "" if section_data == "neuralfoil" else f"{section_data} sections, "
 
 
 def side_plate_cd(tail: DuctedTail, reynolds: float) -> float:
@@ -389,8 +396,8 @@ def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     extra = ([] if section_data == "neuralfoil" else
              [section_data, sections_rans.VERSION, sections_rans.DATA_FILE.stat().st_mtime_ns])
-    key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m, tail.stagger_m,
-                      span_model, transition, *([coupling] if coupling != "none" else []), *extra,
+    key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m,
+                      tail.stagger_m, span_model, transition, *([coupling] if coupling != "none" else []), *extra,
                       ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
 

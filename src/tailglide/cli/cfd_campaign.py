@@ -239,6 +239,11 @@ def mfk_command(
         2, "--dimension", "-d", help="2: 2-D CFD samples, built-in 2-D model; 3: 3-D CFD, built-in 3-D model."),
     transition: str = typer.Option(
         "free", "--transition", help="Section data of the built-in model: free or turbulent (like the RANS)."),
+    coupling: str = typer.Option(
+        "none", "--coupling", help="Built-in model: none, or circulation (the pair coupled viscously)."),
+    section_data: str = typer.Option(
+        "neuralfoil", "--section-data", help="Built-in model: neuralfoil, or rans (NACA 0012; with --transition "
+        "turbulent)."),
     holdout: str = typer.Option(
         "shape", "--holdout", help="Error table: leave one shape out, or one point (held-out angles): shape, point."),
     theta_min: Optional[float] = typer.Option(
@@ -247,15 +252,17 @@ def mfk_command(
 ) -> None:
     """Multi-fidelity surrogate (SMT MFK): the built-in model (many points) + the CFD samples (few);
     prints the leave-one-shape-out (or --holdout point) error table of built-in alone, Kriging on CFD alone and MFK."""
-    from tailglide.aero.sections import TRANSITIONS
+    from tailglide.aero.builtin import check_options
     from tailglide.cli.cfd3d import check_dimension
     from tailglide.io import save_text
     from tailglide.io.paths import check_output_file
     from tailglide.surrogate.multifidelity import MultiFidelitySurrogate, low_fidelity_samples
 
     check_dimension(dimension)
-    if transition not in TRANSITIONS:
-        raise ScenarioError(f"--transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
+    try:
+        check_options(transition=transition, coupling=coupling, section_data=section_data)
+    except ValueError as exc:  # the keys are the options --transition, --coupling, --section-data
+        raise ScenarioError(f"--{str(exc).replace('section_data', 'section-data')}") from None
     if holdout not in ("shape", "point"):
         raise ScenarioError(f"--holdout = {holdout!r}: allowed: shape, point")
     check_output_file(out, "--out", suffixes=(".nc",))
@@ -265,13 +272,13 @@ def mfk_command(
     mode = f"{dimension}d"
     with Console(stderr=True).status(f"built-in ({mode}) samples of {lf_shapes} shapes and the MFK fit"):
         low = low_fidelity_samples(high, n_shapes=lf_shapes, flow_points=lf_flow, seed=seed, span_model=mode,
-                                   transition=transition)
+                                   transition=transition, coupling=coupling, section_data=section_data)
         model = MultiFidelitySurrogate.fit(low, high, n_start=n_start, seed=seed, holdout=holdout,
                                            theta_min=theta_min if theta_min is not None else THETA_MIN[dimension])
     model.save(out)
     table = out.with_suffix(".md")
     save_text(table, str(model.errors) + "\n")
-    typer.echo(f"MFK: {low.sizes['sample']} built-in ({mode}, {transition}) + {high.sizes['sample']} CFD samples, "
+    typer.echo(f"MFK: {low.sizes['sample']} {low.attrs['source']} + {high.sizes['sample']} CFD samples, "
                "inputs "
                f"{', '.join(model.features.names)}; trained in {model.train_time_s:.1f} s")
     typer.echo(str(model.errors))

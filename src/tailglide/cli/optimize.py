@@ -204,7 +204,7 @@ def surrogate_command(
     bounds = surrogate_bounds(sc)
     design = doe.latin_hypercube(bounds, shapes, flow_points=flow_points, seed=seed)
     s = sc.shape
-    builtin = doe.builtin_source(sc.aero.span_model)
+    builtin = doe.builtin_source(**sc.aero.builtin_options())
     console = Console(stderr=True)
     with Progress(console=console, transient=True) as progress:
         task = progress.add_task("built-in model, shape by shape", total=shapes)

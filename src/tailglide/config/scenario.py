@@ -160,6 +160,13 @@ class Aero(BaseModel):
                 raise ValueError(f"{key} is given but source = '{self.source}'; set source = '{key}' to use the file")
         return self
 
+    def builtin_options(self) -> dict:
+        """The built-in model's settings, as keyword arguments of ``builtin_aero`` and
+        ``builtin_source``: one place, so that a flight, a surrogate fitted for a search and the GUI's
+        preview are all the same model."""
+        return {"span_model": self.span_model, "transition": self.transition, "coupling": self.coupling,
+                "section_data": self.section_data}
+
 
 class Deployment(BaseModel):
     """[deployment]: release conditions."""

@@ -116,9 +116,7 @@ def resolve_aero(scenario: Scenario, *, use_cache: bool = True) -> tuple[AeroTab
     if scenario.aero.source == "builtin":
         from tailglide.aero.builtin import builtin_aero, pitch_damping_per_rad
 
-        aero = builtin_aero(tail, span_model=scenario.aero.span_model, transition=scenario.aero.transition,
-                            coupling=scenario.aero.coupling, section_data=scenario.aero.section_data,
-                            use_cache=use_cache)
+        aero = builtin_aero(tail, **scenario.aero.builtin_options(), use_cache=use_cache)
         table = aero.table
         x_np = _neutral_point_if_defined(scenario, table, reynolds)
         cg = _cg(scenario, x_np)

@@ -72,12 +72,11 @@ def table_preview(scenario: Scenario) -> AeroPreview:
     tail, aero = scenario.shape.tail(), scenario.aero
     reynolds = release_reynolds(scenario)
     if aero.source == "builtin":
-        from tailglide.aero.builtin import builtin_aero
+        from tailglide.aero.builtin import builtin_aero, describe_options
 
-        table = builtin_aero(tail, span_model=aero.span_model, transition=aero.transition,
-                             coupling=aero.coupling, section_data=aero.section_data).table
+        table = builtin_aero(tail, **aero.builtin_options()).table
         return AeroPreview(table, reynolds, f"built-in {aero.span_model}",
-                           f"built-in model ({aero.span_model}, {aero.transition} transition), "
+                           f"built-in model ({describe_options(**aero.builtin_options())}), "
                            f"alpha {_range(table)}; plotted at the release Re = {reynolds:.3g}")
     if aero.source == "surrogate":
         return surrogate_preview(scenario, reynolds)

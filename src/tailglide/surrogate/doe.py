@@ -183,17 +183,22 @@ def _design_dataset(values: np.ndarray, bounds: DesignBounds, design: str):
     return xr.Dataset(data, attrs={"bounds": bounds.to_json(), "design": design})
 
 
-def builtin_source(span_model: str = "3d", *, use_cache: bool = False, transition: str = "free") -> Callable:
-    """The built-in model as a source: ``tail -> AeroTable`` (disk cache off by default: a design
-    of many shapes would fill it with tables used once); ``transition`` of its section data,
-    "free" or "turbulent" (like for like with the fully turbulent RANS)."""
-    from tailglide.aero.builtin import builtin_aero
+def builtin_source(span_model: str = "3d", *, transition: str = "free", coupling: str = "none",
+                   section_data: str = "neuralfoil", use_cache: bool = False) -> Callable:
+    """The built-in model as a source: ``tail -> AeroTable``, with the settings of
+    :func:`tailglide.aero.builtin.builtin_aero` (checked here, before any shape is evaluated; a
+    scenario's are ``Aero.builtin_options()``). The disk cache is off by default: a design of many
+    shapes would fill it with tables used once. ``source.options`` holds the settings."""
+    from tailglide.aero.builtin import builtin_aero, check_options, describe_options
+
+    options = {"span_model": span_model, "transition": transition, "coupling": coupling, "section_data": section_data}
+    check_options(**options)
 
     def source(tail):
-        return builtin_aero(tail, span_model=span_model, transition=transition, use_cache=use_cache).table
+        return builtin_aero(tail, **options, use_cache=use_cache).table
 
-    source.name = f"built-in ({span_model})" if transition == "free" else f"built-in ({span_model}, {transition})"
-    source.span_model, source.transition = span_model, transition
+    source.name = f"built-in ({describe_options(**options)})"
+    source.options = options
     return source
 
 

@@ -52,21 +52,22 @@ _SAMPLE_VARS = (*VARIABLES, "reynolds", *OUTPUTS)
 
 
 def low_fidelity_samples(high, *, n_shapes: int = 40, flow_points: int = 8, seed: int = 0, span_model: str = "2d",
-                         transition: str = "free"):
+                         transition: str = "free", coupling: str = "none", section_data: str = "neuralfoil"):
     """Built-in-model samples over the bounds of ``high`` (a Latin hypercube of ``n_shapes`` x
     ``flow_points``) plus the built-in model at every point of ``high`` (nested designs);
-    ``span_model`` "2d" or "3d" (:func:`check_dimensions`), ``transition`` of the section data."""
+    ``span_model`` "2d" or "3d" (:func:`check_dimensions`); ``transition``, ``coupling`` and
+    ``section_data`` as in :func:`tailglide.aero.builtin.builtin_aero` (kept in the attributes)."""
     import xarray as xr
 
     check_dimensions(high, span_model)
     bounds = DesignBounds.from_json(high.attrs["bounds"])
-    source = builtin_source(span_model, transition=transition)
+    source = builtin_source(span_model, transition=transition, coupling=coupling, section_data=section_data)
     kw = dict(airfoil=str(high.attrs["airfoil"]), chord_m=float(high.attrs["chord_m"]),
               span_m=float(high.attrs["span_m"]))
     lhs = evaluate(latin_hypercube(bounds, n_shapes, flow_points=flow_points, seed=seed), source, **kw)
     at_high = evaluate(high[list(VARIABLES)].assign_attrs(high.attrs), source, **kw)
     out = xr.concat([lhs, at_high], dim="sample", combine_attrs="override")
-    out.attrs.update(bounds=bounds.to_json(), span_model=span_model, transition=transition,
+    out.attrs.update(bounds=bounds.to_json(), **source.options,
                      design=f"{lhs.attrs['design']} + the {at_high.sizes['sample']} CFD points")
     return out
 

@@ -49,15 +49,15 @@ def _identity(scenario: Scenario, infill_shapes: list) -> str:
     return json.dumps({"bounds": surrogate_bounds(scenario).to_json(), "shapes": opt.surrogate_shapes,
                        "flow_points": opt.surrogate_flow_points, "seed": opt.seed,
                        "shape": shape.model_dump(include={"airfoil", "chord_m", "span_m"}),
-                       "span_model": scenario.aero.span_model, "infill": infill_shapes}, sort_keys=True)
+                       **scenario.aero.builtin_options(), "infill": infill_shapes}, sort_keys=True)
 
 
 def _evaluate(scenario: Scenario, design):
     from tailglide.surrogate import doe
 
     s = scenario.shape
-    return doe.evaluate(design, doe.builtin_source(scenario.aero.span_model), airfoil=s.airfoil, chord_m=s.chord_m,
-                        span_m=s.span_m)
+    return doe.evaluate(design, doe.builtin_source(**scenario.aero.builtin_options()), airfoil=s.airfoil,
+                        chord_m=s.chord_m, span_m=s.span_m)
 
 
 def _reuse(path: Path, identity: str):

@@ -325,7 +325,11 @@ def _source_name(scenario: Scenario) -> str:
     aero = scenario.aero
     if aero.source == "surrogate":
         return f"Kriging surrogate {Path(aero.surrogate).name}"
-    return f"built-in model ({aero.span_model})" if aero.source == "builtin" else aero.source
+    if aero.source != "builtin":
+        return aero.source
+    from tailglide.aero.builtin import describe_options
+
+    return f"built-in model ({describe_options(**aero.builtin_options())})"
 
 
 def _summary(scenario: Scenario, final: Round, own: Archive, rounds: list, baseline: dict | None) -> dict:
