@@ -61,6 +61,7 @@ N_REYNOLDS = 13
 #: Bumped whenever the model changes, so cached tables are rebuilt.
 MODEL_VERSION = "4"
 PANELS_PER_SIDE = 80
+_PACKAGE = Path(__file__).resolve().parent.parent
 SPAN_MODELS = ("3d", "2d")
 
 
@@ -396,10 +397,29 @@ def _cache_key(tail: DuctedTail, span_model: str, transition: str, coupling: str
     stamp = data_file.stat().st_mtime_ns if data_file.exists() else 0
     extra = ([] if section_data == "neuralfoil" else
              [section_data, sections_rans.VERSION, sections_rans.DATA_FILE.stat().st_mtime_ns])
-    key = json.dumps([MODEL_VERSION, tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m,
+    key = json.dumps([MODEL_VERSION, source_digest(), tail.airfoil, tail.chord_m, tail.span_m, tail.gap_m,
                       tail.stagger_m, span_model, transition, *([coupling] if coupling != "none" else []), *extra,
                       ALPHA_RANGE_DEG, ALPHA_STEP_DEG, REYNOLDS_RANGE, N_REYNOLDS, PANELS_PER_SIDE, stamp])
     return hashlib.sha256(key.encode()).hexdigest()[:24]
+
+
+def source_digest() -> str:
+    """SHA-256 (hex) over the sources the model is built from: the files of ``tailglide.aero`` and
+    ``tailglide.geometry``. In the cache key, so that a table written by other code is never served,
+    not even one that differs by rounding only (an edit that left MODEL_VERSION alone once gave
+    tables 7e-15 apart, and a Monte Carlo worker reading the disk cache then flew other bits than the
+    process that had built its table)."""
+    files = sorted((*_PACKAGE.joinpath("aero").glob("*.py"), *_PACKAGE.joinpath("geometry").glob("*.py")))
+    return _digest(tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
+
+
+@lru_cache(maxsize=8)
+def _digest(files: tuple) -> str:  # keyed on (path, mtime, size): an edit while a process runs is seen
+    digest = hashlib.sha256()
+    for name, _, _ in files:
+        digest.update(Path(name).name.encode())
+        digest.update(Path(name).read_bytes())
+    return digest.hexdigest()
 
 
 def _to_npz(aero: BuiltinAero, path: Path) -> None:
