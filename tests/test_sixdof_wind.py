@@ -121,10 +121,14 @@ def test_crosswind_release_weathervanes_into_the_wind(s6):
     to the right, into the wind, until the sideslip has gone (directional stability Cn_beta > 0 of
     the side plates). Reference: SciPy's DOP853 (rtol 1e-10) on the same right-hand side
     (:func:`~tailglide.flight.dynamics6.derivatives6`) with the quaternion kinematics
-    dq/dt = q (x) (0, p, q, r) / 2 integrated directly (not on the rotation group). RK4 at the
+    dq/dt = q (x) (0, p, q, r) / 2 integrated directly (not on the rotation group), at rtol 1e-13,
+    atol 1e-12: converged to 3e-8 (against max_step = dt/8 and dt/16 at rtol 1e-13 and 1e-12).
+    At rtol 1e-10 the reference's own error was 3-5e-6, the size of the quarter step's, and its
+    adaptive steps followed 1e-15 changes of the table (a cache written by earlier code): that was
+    the order dependence the test once showed (4.9e-6 alone, 6.3e-6 late in the suite). RK4 at the
     default step (7.6 ms) agrees to 3.1e-4 (m, m/s, rad; largest in w and q, the near-ballistic
-    pitch over the table's linear interpolation), at a quarter of it to 4.9e-6 (6.3e-6 late in the
-    full serial suite): the error is the step's and falls with it (50- to 64-fold here)."""
+    pitch over the table's linear interpolation), at a quarter of it to 4.85e-6: the error is the
+    step's and falls with it (64-fold here)."""
     assert s6.lateral["Cn_beta"] > 0
     wind = WindField.build(SteadyWind(speed_m_s=5.0, direction_rad=math.radians(90.0)), heading_rad=0.0)
     y0 = s6.initial_state.copy()
@@ -147,12 +151,12 @@ def test_crosswind_release_weathervanes_into_the_wind(s6):
         dq3 = 0.5 * (q0 * rr + q1 * q - q2 * p)
         return [dx, dy, dh, du, dv, dw, dq0, dq1, dq2, dq3, dp, dq, dr]
 
-    ref = solve_ivp(rhs, (0.0, t_end), start, t_eval=r.time_s, rtol=1e-10, atol=1e-10, method="DOP853")
+    ref = solve_ivp(rhs, (0.0, t_end), start, t_eval=r.time_s, rtol=1e-13, atol=1e-12, method="DOP853")
     err_fine, err_coarse = (float(np.max(np.abs(x.states[0] - ref.y.T))) for x in (r, coarse))
     assert err_fine <= 1e-5 and err_coarse <= 5e-4 and err_coarse / err_fine > 30.0
-    # README, "Wind and turbulence": 3.1e-4 at the default step; the quarter step's 4.9e-6 (this test
-    # alone) is 6.3e-6 late in the full serial suite, an order dependence not yet traced: bounded here
-    assert f"{err_coarse:.1e}" == "3.1e-04" and 4e-6 <= err_fine <= 7e-6
+    # README, "Wind and turbulence": 3.1e-4 at the default step, 4.85e-6 at a quarter of it (to the
+    # reference's 3e-8); regression values: they change with the kernel or the default table
+    assert f"{err_coarse:.1e}" == "3.1e-04" and err_fine == pytest.approx(4.85e-6, abs=3e-8)
     _, _, psi = euler_from_quaternion(r.states[0, :, 6:10])
     beta0 = math.atan2(5.0, math.hypot(start[3], start[5]))
     # closed-form limit: with the sideslip gone the nose points along the velocity relative to the
