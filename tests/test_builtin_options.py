@@ -103,3 +103,13 @@ def test_cli_mfk_names_a_bad_builtin_setting(tmp_path, option, named):
     result = CliRunner().invoke(app, ["cfd", "mfk", str(tmp_path), *option, "--out", str(tmp_path / "m.nc")])
     assert result.exit_code != 0 and named in " ".join(result.output.split())
     assert not (tmp_path / "m.nc").exists()
+
+
+def test_the_gui_preview_names_the_settings_it_plotted():
+    pytest.importorskip("PySide6")
+    from tailglide.gui.preview import table_preview
+
+    turbulent = table_preview(Scenario().replace(aero={**SETTINGS, "span_model": "2d"}))
+    assert turbulent.summary.startswith(
+        "built-in model (2d, turbulent transition, circulation coupling, rans sections), ")
+    assert table_preview(Scenario()).summary.startswith("built-in model (3d, free transition), ")

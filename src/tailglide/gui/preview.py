@@ -76,7 +76,8 @@ def table_preview(scenario: Scenario) -> AeroPreview:
 
         table = builtin_aero(tail, **aero.builtin_options()).table
         return AeroPreview(table, reynolds, f"built-in {aero.span_model}",
-                           f"built-in model ({describe_options(**aero.builtin_options())}), "
+                           f"built-in model ({describe_options(**aero.builtin_options())}"
+                           f"{', free transition' if aero.transition == 'free' else ''}), "
                            f"alpha {_range(table)}; plotted at the release Re = {reynolds:.3g}")
     if aero.source == "surrogate":
         return surrogate_preview(scenario, reynolds)
