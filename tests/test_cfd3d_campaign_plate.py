@@ -137,7 +137,7 @@ def test_3d_campaign_samples_are_high_fidelity_for_the_3d_mfk(tmp_path, recorded
     result = cli.invoke(app, ["cfd", "mfk", "--dimension", "3", str(out), str(polar), *small,
                               "--out", str(tmp_path / "m.nc")])
     assert result.exit_code == 0, result.output
-    assert "built-in (3d, free) + 9 CFD samples" in result.output  # 2 shapes x 2 angles + 5 angles
+    assert "built-in (3d) + 9 CFD samples" in result.output  # 2 shapes x 2 angles + 5 angles
     result = cli.invoke(app, ["cfd", "mfk", str(out), *small, "--out", str(tmp_path / "m2.nc")])
     assert result.exit_code == 2 and f"{out}: 3-D CFD samples; allowed with --dimension 2" in result.output
     assert not (tmp_path / "m2.nc").exists()
