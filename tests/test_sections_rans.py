@@ -284,3 +284,51 @@ def test_cache_key_follows_the_rans_data(tmp_path, monkeypatch):
     os.utime(copy, ns=(1, 1))
     monkeypatch.setattr(sections_rans, "DATA_FILE", copy)
     assert key("rans") != shipped
+
+
+def test_readme_element_errors_and_the_weakened_interference_at_zero_incidence():
+    """README, "What limits Cm now", element by element: the model's element lifts (RANS sections,
+    coupling) against the RANS's per-element lifts at 8 deg, and the close pair's interference at
+    alpha = 0 against the inviscid panel method. Regression values of the shipped campaign and the
+    model: they change with either (and the README with them)."""
+    from tailglide.aero.builtin import PANELS_PER_SIDE, _isolated_section
+    from tailglide.aero.panel import solve_elements
+
+    rows = {(float(r["l1_c"]), float(r["l2_c"]), float(r["alpha_deg"])): r for r in validation.read_cases(CASES)}
+    text = []
+    for l1, l2 in ((0.395, 0.546), (0.593, 0.869), (0.302, -0.339)):
+        tail = DuctedTail(chord_m=0.2, gap_m=l1 * 0.2, stagger_m=l2 * 0.2)
+        aero = builtin_aero(tail, span_model="2d", transition="turbulent", coupling="circulation", section_data="rans")
+        r = rows[(l1, l2, 8.0)]
+        cl = moment_budget._at(aero, aero.element_cl, math.radians(8.0), float(r["reynolds"]))
+        errors = 100.0 * (cl / [float(r["CL_upper"]), float(r["CL_lower"])] - 1.0)
+        text.append(f"{errors[0]:+.1f} % / {errors[1]:+.1f} %")
+    assert text == ["-8.3 % / +7.0 %", "-7.6 % / +5.0 %", "-3.5 % / +11.9 %"]
+    worst = 0.0
+    for (l1, l2, alpha), r in rows.items():
+        if l2 < 0 and l1 >= 0.38 and alpha == 8.0:
+            tail = DuctedTail(chord_m=0.2, gap_m=l1 * 0.2, stagger_m=l2 * 0.2)
+            aero = builtin_aero(tail, span_model="2d", transition="turbulent", coupling="circulation",
+                                section_data="rans")
+            cl = moment_budget._at(aero, aero.element_cl, math.radians(8.0), float(r["reynolds"]))
+            worst = max(worst, float(np.max(np.abs(cl / [float(r["CL_upper"]), float(r["CL_lower"])] - 1))))
+    assert f"{100 * worst:.1f}" == "2.5"  # README: "at most 2.5 %" (0.389 c / -0.848 c, upper element)
+    close = DuctedTail(chord_m=0.2, gap_m=0.302 * 0.2, stagger_m=-0.339 * 0.2)
+    contours = close.element_coordinates_m(PANELS_PER_SIDE)
+    pair = solve_elements(contours, np.radians([0.0, 8.0]), chords_m=(0.2, 0.2),
+                          moment_points_m=close.quarter_chord_points_m())
+    zero, eight = rows[(0.302, -0.339, 0.0)], rows[(0.302, -0.339, 8.0)]
+    assert [f"{v:.3f}" for v in pair.cl[0]] == ["-0.375", "0.265"]
+    assert [f"{float(zero[k]):.3f}" for k in ("CL_upper", "CL_lower")] == ["-0.250", "0.119"]
+    assert f"{float(eight['CL_lower']) / pair.cl[1, 1]:.3f}" == "0.770"
+    iso, _ = _isolated_section(contours[0], 0.2)
+    by_re = sections_rans.read_points()["0012"]
+    cl_iso_rans = next(v[8.0][0] for re, v in by_re.items() if abs(re - float(eight["reynolds"])) < 1.0)
+    assert f"{cl_iso_rans / float(np.ravel(iso.coefficients(np.radians([8.0]))[0])[0]):.3f}" == "0.866"
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    for fragment in ("−8.3 % / +7.0 % (upper / lower) for 0.395 c / +0.546 c, −7.6 % / +5.0 % for 0.593 c / "
+                     "+0.869 c,",
+                     "−3.5 % / +11.9 % for the close pair 0.302 c / −0.339 c, at most 2.5 % for the negative staggers",
+                     "0.770 of its inviscid lift, against 0.866 for the isolated section",
+                     "carries −0.250 / +0.119 against the inviscid −0.375 / +0.265"):
+        assert fragment in readme
