@@ -119,7 +119,7 @@ def test_crosswind_release_weathervanes_into_the_wind(s6):
     """A tail released along its track (no sideslip over the ground) into a 5 m/s wind from the
     right (from 90 deg on a track of 0 deg) meets the air at beta0 = atan(5 / 60) and turns its nose
     to the right, into the wind, until the sideslip has gone (directional stability Cn_beta > 0 of
-    the side plates). Reference: SciPy's DOP853 (rtol 1e-10) on the same right-hand side
+    the side plates). Reference: SciPy's DOP853 on the same right-hand side
     (:func:`~tailglide.flight.dynamics6.derivatives6`) with the quaternion kinematics
     dq/dt = q (x) (0, p, q, r) / 2 integrated directly (not on the rotation group), at rtol 1e-13,
     atol 1e-12: converged to 3e-8 (against max_step = dt/8 and dt/16 at rtol 1e-13 and 1e-12).
