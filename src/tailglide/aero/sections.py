@@ -99,10 +99,7 @@ class SectionPolar:
         i, i1, fa, bad_a = self.alpha_cell(a)
         j, fr, bad_r = _cell(np.log10(re), rg[0], rg[-1], rg.size)
         j1 = np.minimum(j + 1, rg.size - 1)
-        out = []
-        for t in (self.cl, self.cd, self.cm):
-            v = (1 - fr) * ((1 - fa) * t[j, i] + fa * t[j, i1]) + fr * ((1 - fa) * t[j1, i] + fa * t[j1, i1])
-            out.append(np.where(bad_a | bad_r, np.nan, v))
+        out = [np.where(bad_a | bad_r, np.nan, bilinear(t, j, j1, fr, i, i1, fa)) for t in (self.cl, self.cd, self.cm)]
         return out[0], out[1], out[2]
 
     def alpha_cell(self, alpha_rad: np.ndarray):
@@ -138,6 +135,12 @@ class SectionPolar:
     def alpha_stall_rad(self, reynolds) -> float:
         """Angle of attack [rad] at which :meth:`cl_max` is reached."""
         return self._stall(reynolds)[0]
+
+
+def bilinear(table, j, j1, fr, i, i1, fa):
+    """``table`` (n_re, n_alpha) between rows ``j``, ``j1`` (fraction ``fr``) and columns ``i``,
+    ``i1`` (fraction ``fa``): the interpolation of :meth:`SectionPolar.coefficients`."""
+    return (1 - fr) * ((1 - fa) * table[j, i] + fa * table[j, i1]) + fr * ((1 - fa) * table[j1, i] + fa * table[j1, i1])
 
 
 def _cell(value, start, stop, n):

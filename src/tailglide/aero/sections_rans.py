@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tailglide.aero.sections import SectionPolar, _code, _transition, section_polar
+from tailglide.aero.sections import SectionPolar, _code, _transition, bilinear, section_polar
 from tailglide.errors import AeroDataError
 
 DATA_FILE = Path(__file__).with_name("data") / "sections_rans_naca0012.csv"
@@ -110,11 +110,8 @@ class RansCorrectedPolar(SectionPolar):
         j = np.clip(np.searchsorted(lr, x, side="right") - 1, 0, max(lr.size - 2, 0))
         j1 = np.minimum(j + 1, lr.size - 1)
         fr = np.where(j1 > j, (x - lr[j]) / np.where(j1 > j, lr[j1] - lr[j], 1.0), 0.0)
-        result = []
-        for k, value in enumerate(out):
-            t = self.increment[:, k]
-            inc = (1 - fr) * ((1 - fa) * t[j, i] + fa * t[j, i1]) + fr * ((1 - fa) * t[j1, i] + fa * t[j1, i1])
-            result.append(np.where(bad, np.nan, value + inc))
+        result = [np.where(bad, np.nan, value + bilinear(self.increment[:, k], j, j1, fr, i, i1, fa))
+                  for k, value in enumerate(out)]
         return result[0], result[1], result[2]
 
 
