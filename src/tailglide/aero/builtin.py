@@ -120,18 +120,23 @@ def check_options(span_model: str = "3d", transition: str = "free", coupling: st
     check_setting(section_data, transition)
 
 
+def _notes(transition: str, coupling: str, section_data: str) -> list[str]:
+    """The settings that differ from the defaults, in words."""
+    return [note for note, default in ((f"{transition} transition", transition == "free"),
+                                       (f"{coupling} coupling", coupling == "none"),
+                                       (f"{section_data} sections", section_data == "neuralfoil")) if not default]
+
+
 def options_note(transition: str = "free", coupling: str = "none", section_data: str = "neuralfoil") -> str:
     """The settings that differ from the defaults, each followed by ", " (e.g. "turbulent
     transition, circulation coupling, "; "" for the defaults)."""
-    return ("" if transition == "free" else f"{transition} transition, ") + \
-        ("" if coupling == "none" else f"{coupling} coupling, ") + \
-        ("" if section_data == "neuralfoil" else f"{section_data} sections, ")
+    return "".join(f"{note}, " for note in _notes(transition, coupling, section_data))
 
 
 def describe_options(span_model: str = "3d", transition: str = "free", coupling: str = "none",
                      section_data: str = "neuralfoil") -> str:
     """The span model and the settings that differ from the defaults: "3d", "2d, turbulent transition"."""
-    return (f"{span_model}, " + options_note(transition, coupling, section_data))[:-2]
+    return ", ".join([span_model, *_notes(transition, coupling, section_data)])
 
 
 @lru_cache(maxsize=64)
