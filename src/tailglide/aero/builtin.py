@@ -48,6 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tailglide.aero.settings import check_options, options_note
 from tailglide.aero.table import AeroTable
 from tailglide.aero.threads import single_threaded_blas
 from tailglide.geometry import DuctedTail
@@ -62,7 +63,6 @@ N_REYNOLDS = 13
 MODEL_VERSION = "4"
 PANELS_PER_SIDE = 80
 _PACKAGE = Path(__file__).resolve().parent.parent
-SPAN_MODELS = ("3d", "2d")
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,41 +102,6 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
     if not use_cache:
         return _build(tail, span_model, transition, coupling, section_data)
     return _cached(tail, span_model, transition, coupling, section_data)
-
-
-def check_options(span_model: str = "3d", transition: str = "free", coupling: str = "none",
-                  section_data: str = "neuralfoil") -> None:
-    """Refuse a setting of the built-in model outside the allowed ones (ValueError naming it)."""
-    from tailglide.aero.coupling import COUPLINGS
-    from tailglide.aero.sections import TRANSITIONS
-    from tailglide.aero.sections_rans import check_setting
-
-    if span_model not in SPAN_MODELS:
-        raise ValueError(f"span_model = {span_model!r}: allowed: {', '.join(SPAN_MODELS)}")
-    if transition not in TRANSITIONS:
-        raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
-    if coupling not in COUPLINGS:
-        raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
-    check_setting(section_data, transition)
-
-
-def _notes(transition: str, coupling: str, section_data: str) -> list[str]:
-    """The settings that differ from the defaults, in words."""
-    return [note for note, default in ((f"{transition} transition", transition == "free"),
-                                       (f"{coupling} coupling", coupling == "none"),
-                                       (f"{section_data} sections", section_data == "neuralfoil")) if not default]
-
-
-def options_note(transition: str = "free", coupling: str = "none", section_data: str = "neuralfoil") -> str:
-    """The settings that differ from the defaults, each followed by ", " (e.g. "turbulent
-    transition, circulation coupling, "; "" for the defaults)."""
-    return "".join(f"{note}, " for note in _notes(transition, coupling, section_data))
-
-
-def describe_options(span_model: str = "3d", transition: str = "free", coupling: str = "none",
-                     section_data: str = "neuralfoil") -> str:
-    """The span model and the settings that differ from the defaults: "3d", "2d, turbulent transition"."""
-    return ", ".join([span_model, *_notes(transition, coupling, section_data)])
 
 
 @lru_cache(maxsize=64)

@@ -252,7 +252,7 @@ def mfk_command(
 ) -> None:
     """Multi-fidelity surrogate (SMT MFK): the built-in model (many points) + the CFD samples (few);
     prints the leave-one-shape-out (or --holdout point) error table of built-in alone, Kriging on CFD alone and MFK."""
-    from tailglide.aero.builtin import check_options
+    from tailglide.aero.settings import check_options
     from tailglide.cli.cfd3d import check_dimension
     from tailglide.io import save_text
     from tailglide.io.paths import check_output_file

@@ -72,7 +72,8 @@ def table_preview(scenario: Scenario) -> AeroPreview:
     tail, aero = scenario.shape.tail(), scenario.aero
     reynolds = release_reynolds(scenario)
     if aero.source == "builtin":
-        from tailglide.aero.builtin import builtin_aero, describe_options
+        from tailglide.aero.builtin import builtin_aero
+        from tailglide.aero.settings import describe_options
 
         table = builtin_aero(tail, **aero.builtin_options()).table
         return AeroPreview(table, reynolds, f"built-in {aero.span_model}",

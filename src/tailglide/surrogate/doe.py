@@ -189,7 +189,8 @@ def builtin_source(span_model: str = "3d", *, transition: str = "free", coupling
     :func:`tailglide.aero.builtin.builtin_aero` (checked here, before any shape is evaluated; a
     scenario's are ``Aero.builtin_options()``). The disk cache is off by default: a design of many
     shapes would fill it with tables used once. ``source.options`` holds the settings."""
-    from tailglide.aero.builtin import builtin_aero, check_options, describe_options
+    from tailglide.aero.builtin import builtin_aero
+    from tailglide.aero.settings import check_options, describe_options
 
     options = {"span_model": span_model, "transition": transition, "coupling": coupling, "section_data": section_data}
     check_options(**options)

@@ -327,7 +327,7 @@ def _source_name(scenario: Scenario) -> str:
         return f"Kriging surrogate {Path(aero.surrogate).name}"
     if aero.source != "builtin":
         return aero.source
-    from tailglide.aero.builtin import describe_options
+    from tailglide.aero.settings import describe_options
 
     return f"built-in model ({describe_options(**aero.builtin_options())})"
 
