@@ -23,6 +23,11 @@ For each element (upper, lower) of the pair, at each angle of attack alpha and R
    together with the pair: each element's viscous lift loss reduces its circulation in the panel
    solution, which changes the other's effective angle and interference moment, and each
    element's streamwise pressure force in that state (the pair's couple) is added to its drag.
+   With ``coupling = "viscous"`` (turbulent transition only) each element gets, on top of the
+   model without coupling, what the pair's boundary layers and wakes add to its lift, drag (with
+   the couple) and moment: a viscous-inviscid interaction of the pair against the isolated
+   section at the same inviscid lift (:mod:`tailglide.aero.interaction_tables`), scaled by
+   ``kappa`` and faded out over the 4 deg beyond the section's stall.
 5. **Induced drag** (3-D only) from the same lattice's Trefftz plane, CDi = k CL^2 on the total
    lift, shared between the elements in proportion to their lift. (Tilting each section force by
    its induced angle — lifting-line reasoning — overstates it by ~40 % at aspect ratio 1.) The
@@ -93,8 +98,9 @@ def builtin_aero(tail: DuctedTail, *, span_model: str = "3d", transition: str = 
     """Aerodynamic table of ``tail`` from the built-in model (cached in memory and on disk).
 
     ``transition``: boundary-layer transition of the section data, ``"free"`` or ``"turbulent"``
-    (:data:`tailglide.aero.sections.TRANSITIONS`); ``coupling``: ``"none"`` or ``"circulation"``
-    (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`);
+    (:data:`tailglide.aero.sections.TRANSITIONS`); ``coupling``: ``"none"``, ``"circulation"``
+    (the elements' viscous circulation loss felt by the other, :mod:`tailglide.aero.coupling`) or
+    ``"viscous"`` (the pair's viscous-inviscid interaction, turbulent only, ~20-50 s a table);
     ``section_data``: ``"neuralfoil"`` or ``"rans"`` (turbulent sections corrected to the project's
     own RANS of the isolated section, :mod:`tailglide.aero.sections_rans`)."""
     check_options(span_model, transition, coupling, section_data)
@@ -177,6 +183,8 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     cd_couple = 0.0
     if coupling == "none":
         drag_ratio = _pair_drag_ratio(pair, iso, alpha, alpha_eff_2d, alpha_eff) if transition == "turbulent" else None
+    elif coupling == "viscous":  # the interaction's increments replace the drag ratio (below)
+        drag_ratio = None
     else:
         alpha_eff, cm_interference, drag_ratio, cd_couple = _coupled(
             contours, qc, c, alpha, reynolds, polar, iso, a_iso, alpha0, kappa, pair, alpha_eff_2d, transition,
@@ -188,6 +196,12 @@ def _build_tables(tail: DuctedTail, span_model: str, transition: str, coupling: 
     # every Reynolds number at once: axes (Re, alpha, element)
     cl_v, cd_v, cm_v = polar.coefficients(alpha_eff if alpha_eff.ndim == 3 else alpha_eff[None],
                                           reynolds[:, None, None])
+    if coupling == "viscous":
+        from tailglide.aero.interaction_tables import table_increments
+
+        dcl, dcd, dcm = table_increments(tail, alpha, reynolds, alpha_eff, alpha0,
+                                         _stall_angles_rad(tail.airfoil, transition, reynolds, section_data), kappa)
+        cl_v, cd_v, cm_v = cl_v + dcl, cd_v + dcd, cm_v + dcm
     lift = cl_v  # on own area S_i = b c = S
     if drag_ratio is not None:  # attached flow only: faded out over 4 deg below the section's stall
         stall = _stall_angles_rad(tail.airfoil, transition, reynolds, section_data)

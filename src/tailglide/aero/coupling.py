@@ -42,9 +42,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Coupling settings of the built-in model: "none" (the inviscid pair sets the interference)
-#: or "circulation" (this module).
-COUPLINGS = ("none", "circulation")
+#: Coupling settings of the built-in model: "none" (the inviscid pair sets the interference),
+#: "circulation" (this module) or "viscous" (the viscous-inviscid interaction of the pair with its
+#: boundary layers and wakes, :mod:`tailglide.aero.interaction_tables`; fully turbulent).
+COUPLINGS = ("none", "circulation", "viscous")
 #: Most fixed-point passes (effective angle -> viscous circulation) and the change of the
 #: circulation modes at which they stop.
 PASSES = 200

@@ -25,6 +25,9 @@ def check_options(span_model: str = "3d", transition: str = "free", coupling: st
         raise ValueError(f"transition = {transition!r}: allowed: {', '.join(TRANSITIONS)}")
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling = {coupling!r}: allowed: {', '.join(COUPLINGS)}")
+    if coupling == "viscous" and transition != "turbulent":
+        raise ValueError(f"coupling = 'viscous' with transition = {transition!r}: the interaction's boundary layers "
+                         "are fully turbulent; allowed: transition = 'turbulent'")
     check_setting(section_data, transition)
 
 

@@ -240,7 +240,8 @@ def mfk_command(
     transition: str = typer.Option(
         "free", "--transition", help="Section data of the built-in model: free or turbulent (like the RANS)."),
     coupling: str = typer.Option(
-        "none", "--coupling", help="Built-in model: none, or circulation (the pair coupled viscously)."),
+        "none", "--coupling", help="Built-in model: none, circulation (the pair coupled viscously) or viscous "
+        "(the pair's viscous-inviscid interaction; with --transition turbulent)."),
     section_data: str = typer.Option(
         "neuralfoil", "--section-data", help="Built-in model: neuralfoil, or rans (NACA 0012; with --transition "
         "turbulent)."),

@@ -115,10 +115,12 @@ class Aero(BaseModel):
     transition: Literal["free", "turbulent"] = "free"
     """Built-in model only: boundary-layer transition of the section data, "free" (e^N, Ncrit 9)
     or "turbulent" (tripped at 5 % chord on both surfaces, like the fully turbulent 2-D RANS)."""
-    coupling: Literal["none", "circulation"] = "none"
+    coupling: Literal["none", "circulation", "viscous"] = "none"
     """Built-in model only: "circulation" couples the pair viscously (each element's viscous lift
-    loss felt by the other, and the couple of their streamwise forces), "none" takes the
-    interference from the inviscid pair."""
+    loss felt by the other, and the couple of their streamwise forces), "viscous" adds what the
+    pair's boundary layers and wakes change, from a viscous-inviscid interaction of the pair (needs
+    transition = "turbulent"; ~1 min per table), "none" takes the interference from the inviscid
+    pair."""
     section_data: Literal["neuralfoil", "rans"] = "neuralfoil"
     """Built-in model only: "neuralfoil" section polars, or "rans": the turbulent ones corrected to
     the project's own k-omega SST RANS of the isolated section (NACA 0012 only; needs
@@ -149,6 +151,9 @@ class Aero(BaseModel):
         if self.section_data == "rans" and self.transition != "turbulent":
             raise ValueError(f"section_data = 'rans' with transition = '{self.transition}': the RANS sections are "
                              "fully turbulent; allowed: transition = 'turbulent'")
+        if self.coupling == "viscous" and self.transition != "turbulent":
+            raise ValueError(f"coupling = 'viscous' with transition = '{self.transition}': the interaction's boundary "
+                             "layers are fully turbulent; allowed: transition = 'turbulent'")
         files = {"table": self.table, "surrogate": self.surrogate}
         what = {"table": "a CSV or NetCDF table", "surrogate": "a surrogate file written by 'tailglide surrogate'"}
         if self.source in files and not files[self.source]:
