@@ -92,8 +92,8 @@ def test_flat_plate_turbulent_layer_against_coles_fernholz():
     coles = 2.0 / (np.log(rt[band]) / 0.384 + 4.127) ** 2
     assert np.max(np.abs(q["cf"][band] / coles - 1.0)) < 0.06
     h = U[1] / U[0]
-    assert abs(np.interp(1e3, rt, h) - 1.45) < 0.03  # measured 1.450
-    assert abs(np.interp(1e4, rt, h) - 1.34) < 0.03  # measured 1.345
+    assert np.interp(1e3, rt, h) == pytest.approx(1.450, abs=0.002)  # the DNS: 1.45
+    assert np.interp(1e4, rt, h) == pytest.approx(1.345, abs=0.002)  # Monkewitz et al.: 1.34
     # momentum integral on a flat plate: d(theta)/dx = cf / 2 (trapezoidal, to the march's own accuracy)
     growth = np.diff(U[0]) / np.diff(x)
     assert np.allclose(growth[band[1:]], 0.25 * (q["cf"][1:] + q["cf"][:-1])[band[1:]], rtol=0.03)
@@ -117,19 +117,20 @@ def _xfoil_forced():
 
 
 def test_isolated_naca0012_against_the_rans_and_xfoil(naca0012_polar):
-    """Measured: cl +1.8 / +2.3 / +3.2 % on the RANS at 4 / 8 / 10 deg, cm within 0.0003 of it;
-    against tripped XFOIL cl +3.8 / +5.1 / +6.4 %, cd -2 / -3 / -3 %, cm 0.0035-0.013 lower (XFOIL's
-    viscous nose-up moment is 2 times the RANS's, README "What limits Cm now")."""
+    """Measured (README): cl +1.8 / +2.3 / +3.2 % on the RANS at 4 / 8 / 10 deg, cd within 4 %, cm
+    within 0.0003 of it; against tripped XFOIL cl +3.7 / +4.9 / +6.3 %, cd -3 ... -4 %, cm
+    0.003-0.013 lower (XFOIL's viscous nose-up moment is about twice the RANS's, README "What
+    limits Cm now")."""
     rans = section_data_polar("0012", "turbulent", "rans")
     xfoil = _xfoil_forced()
-    for a, (cl, cd, cm) in naca0012_polar.items():
+    for a, (cl, cd, cm), cl_excess in zip((4.0, 8.0, 10.0), naca0012_polar.values(), (0.018, 0.023, 0.032)):
         r_cl, r_cd, r_cm = (float(np.ravel(v)[0]) for v in rans.coefficients(math.radians(a), RE))
-        assert 0.0 < cl / r_cl - 1.0 < 0.035
-        assert abs(cd / r_cd - 1.0) < 0.06
-        assert abs(cm - r_cm) < 0.001
+        assert cl / r_cl - 1.0 == pytest.approx(cl_excess, abs=0.0015)
+        assert abs(cd / r_cd - 1.0) < 0.04
+        assert abs(cm - r_cm) < 0.0004
         x_cl, x_cd, x_cm = xfoil[a]
-        assert 0.03 < cl / x_cl - 1.0 < 0.07
-        assert abs(cd / x_cd - 1.0) < 0.04
+        assert 0.035 < cl / x_cl - 1.0 < 0.065
+        assert -0.04 < cd / x_cd - 1.0 < -0.02
         assert -0.014 < cm - x_cm < -0.003
 
 
@@ -154,8 +155,8 @@ def test_jacobian_against_finite_differences_of_the_residual():
 
 
 def test_close_pair_at_zero_incidence_weakens_the_interference_like_the_rans():
-    """RANS -0.2496 / +0.1187 (upper / lower), inviscid -0.375 / +0.265: the interaction comes
-    within 3 % of the RANS (measured -0.2557 / +0.1221), where section data change nothing."""
+    """RANS -0.2496 / +0.1187 (upper / lower), inviscid -0.375 / +0.265: the interaction gives
+    -0.2547 / +0.1206 (README), within 2 % of the RANS, where section data change nothing."""
     tail = DuctedTail(chord_m=0.2, gap_m=0.302 * 0.2, stagger_m=-0.339 * 0.2)
     contours = [c / 0.2 for c in tail.element_coordinates_m(60)]
     sections = Sections(contours, [1.0, 1.0], tail.quarter_chord_points_m() / 0.2)
@@ -164,6 +165,7 @@ def test_close_pair_at_zero_incidence_weakens_the_interference_like_the_rans():
     cl, cd, _ = newton.forces(sol)
     inviscid = newton.inviscid_forces(sections, 0.0)[0]
     assert np.allclose(inviscid, [-0.375, 0.265], atol=0.002)
-    assert np.allclose(cl, [-0.2496, 0.1187], rtol=0.035)
+    assert np.allclose(cl, [-0.2547, 0.1206], atol=5e-4)
+    assert np.allclose(cl, [-0.2496, 0.1187], rtol=0.021)
     # the pair's couple: the upper element is pulled forward, the lower pushed back (RANS -0.0112 / +0.0379)
-    assert np.allclose(cd, [-0.0112, 0.0379], atol=0.002)
+    assert np.allclose(cd, [-0.0111, 0.0378], atol=1e-4)

@@ -12,8 +12,9 @@ layers and this relation together.
 * **Kutta condition** on the nodes next to each trailing edge (the last boundary-layer stations):
   their edge speeds are equal, as the pressures at the trailing edge of the viscous flow are. The
   panel method's own condition, on the trailing-edge nodes themselves, leaves the viscous edge
-  speeds of the two surfaces 2 % apart there and halves the viscous nose-up moment of NACA 0012
-  against XFOIL's; inviscid, the two conditions differ by 0.06 % in lift.
+  speeds of the two surfaces 2 % apart there and takes most of the viscous nose-up moment away
+  (NACA 0012 at 4 deg, Re 7.9e5: cm 0.0001 against 0.0031 with it and the RANS's 0.0032);
+  inviscid, the two conditions differ by 0.06 % in lift.
 * **Wakes** follow the inviscid streamline from each trailing edge (midpoint steps), over the
   pair's length plus 1.5 chords, with panels growing geometrically from the trailing-edge panel's
   length; their speed at a node is the mean of the tangential speeds at the midpoints of the two

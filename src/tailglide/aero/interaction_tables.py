@@ -14,9 +14,9 @@ project's RANS, cancels):
   the model without coupling already has the inviscid interference moment.
 
 Each angle starts from the solution at the previous one (sweeps up and down from 0 deg, from the
-isolated section's solution copied to both elements); a sweep stops at the first angle that does
-not converge, and :func:`increments` fades the increments out over :data:`FADE_DEG` beyond the
-last converged angle on each side.
+isolated section's solution copied to both elements, a march where that fails); a sweep stops at
+the first angle where neither converges, and :func:`increments` fades the increments out over
+:data:`FADE_DEG` beyond the last converged angle on each side.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ ALPHA_DEG = np.arange(-6.0, 14.0 + 1e-9, 1.0)
 ISO_ALPHA_DEG = np.arange(0.25, 20.0 + 1e-9, 1.0)
 #: Surface points per side of the sections the interaction runs on.
 PANELS_PER_SIDE = 60
-#: Most Newton iterations from the previous angle's solution (converging steps take 4-8).
+#: Most Newton iterations from the previous angle's solution (converging steps take 5-15).
 WARM_ITERATIONS = 20
 #: Width [deg] over which the increments fade out beyond the last converged angle.
 FADE_DEG = 4.0

@@ -119,7 +119,7 @@ class Aero(BaseModel):
     """Built-in model only: "circulation" couples the pair viscously (each element's viscous lift
     loss felt by the other, and the couple of their streamwise forces), "viscous" adds what the
     pair's boundary layers and wakes change, from a viscous-inviscid interaction of the pair (needs
-    transition = "turbulent"; ~1 min per table), "none" takes the interference from the inviscid
+    transition = "turbulent"; 20-50 s per table), "none" takes the interference from the inviscid
     pair."""
     section_data: Literal["neuralfoil", "rans"] = "neuralfoil"
     """Built-in model only: "neuralfoil" section polars, or "rans": the turbulent ones corrected to
