@@ -286,18 +286,24 @@ def march(flow) -> tuple[np.ndarray, dict]:
     return U, trips
 
 
+def _local_jacobian(f, u, r, n_unknowns):
+    """Forward differences of ``f`` (residual ``r`` at ``u``) in the first ``n_unknowns`` of ``u``."""
+    J = np.empty((r.size, n_unknowns))
+    for c in range(n_unknowns):
+        h = _EPS * max(abs(u[c]), 1e-10)
+        v = u.copy()
+        v[c] += h
+        J[:, c] = (f(v) - r) / h
+    return J
+
+
 def _solve_local(f, u, steps=30):
     """Newton on the three unknowns (th, ds, sa) of one station, steps limited to 30 %."""
     for _ in range(steps):
         r = f(u)
         if np.max(np.abs(r)) < 1e-11:
             break
-        J = np.empty((3, 3))
-        for c in range(3):
-            h = _EPS * max(abs(u[c]), 1e-10)
-            v = u.copy()
-            v[c] += h
-            J[:, c] = (f(v) - r) / h
+        J = _local_jacobian(f, u, r, 3)
         try:
             du = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
@@ -323,16 +329,11 @@ def _march_step(flow, U, a, b, wake, turbulent, transition):
     direct, h_target = True, 0.0
     h_max = _H_MAX_TURBULENT if turbulent else _H_MAX_LAMINAR
     for it in range(40):
-        r = f(u) if direct else np.append(f(u), u[1] / u[0] - h_target)
+        full = f if direct else (lambda v, target=h_target: np.append(f(v), v[1] / v[0] - target))
+        r = full(u)
         if np.max(np.abs(r)) < 1e-11:
             break
-        n_unknowns = 3 if direct else 4
-        J = np.empty((r.size, n_unknowns))
-        for c in range(n_unknowns):
-            h = _EPS * max(abs(u[c]), 1e-10)
-            v = u.copy()
-            v[c] += h
-            J[:, c] = ((f(v) if direct else np.append(f(v), v[1] / v[0] - h_target)) - r) / h
+        J = _local_jacobian(full, u, r, 3 if direct else 4)
         try:
             du = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
@@ -384,24 +385,20 @@ def inviscid_forces(sections, alpha: float):
 
 
 def surface_forces(sections, gamma, alpha: float, shear):
-    """Per element ``(cl, cd, cm)`` of the sheet ``gamma`` (``F / q = int gamma^2 n ds``, exact for
-    linear gamma) and the wall shear ``shear[e]`` at the nodes (on q, along the contour order)."""
+    """Per element ``(cl, cd, cm)`` of the sheet ``gamma`` (the panel method's pressure forms,
+    :func:`tailglide.aero.panel._quadratic_forms`) and the wall shear ``shear[e]`` at the nodes
+    (on q, along the contour order)."""
+    from tailglide.aero.panel import _quadratic_forms
+
     ca, sa = math.cos(alpha), math.sin(alpha)
+    qf, qm, _ = _quadratic_forms(sections.nodes, [gamma[g][:, None] for g in sections.gamma_slices], sections.points)
     out = np.zeros((3, len(sections.nodes)))
     for e, c in enumerate(sections.nodes):
-        g = gamma[sections.gamma_slices[e]]
-        seg = np.diff(c, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        t = seg / length[:, None]
-        normal = np.column_stack([t[:, 1], -t[:, 0]])
-        ga, gb = g[:-1], g[1:]
-        s0 = length / 3.0 * (ga * ga + ga * gb + gb * gb)
-        s1 = length ** 2 / 12.0 * (ga * ga + 2.0 * ga * gb + 3.0 * gb * gb)
-        fx, fz = normal[:, 0] @ s0, normal[:, 1] @ s0
-        rel = c[:-1] - sections.points[e]
-        moment = (rel[:, 1] * normal[:, 0] - rel[:, 0] * normal[:, 1]) @ s0 + s1.sum()
+        fx, fz, moment = qf[e, 0, 0, 0], qf[e, 1, 0, 0], qm[e, 0, 0]
         if shear is not None:
-            f = (0.5 * (shear[e][:-1] + shear[e][1:]) * length)[:, None] * t
+            seg = np.diff(c, axis=0)
+            length = np.hypot(seg[:, 0], seg[:, 1])
+            f = (0.5 * (shear[e][:-1] + shear[e][1:]) * length)[:, None] * (seg / length[:, None])
             fx, fz = fx + f[:, 0].sum(), fz + f[:, 1].sum()
             mid = 0.5 * (c[:-1] + c[1:]) - sections.points[e]
             moment -= (mid[:, 0] * f[:, 1] - mid[:, 1] * f[:, 0]).sum()

@@ -60,17 +60,17 @@ class Increments:
     weight: np.ndarray
 
 
-def _unit_section(section, n_per_side: int) -> np.ndarray:
-    """The section's contour on unit chord with its leading edge at the origin."""
-    return np.asarray(section.coordinates(n_per_side), dtype=float)
+@lru_cache(maxsize=8)
+def _isolated(section) -> Sections:
+    """The isolated section on unit chord (leading edge at the origin), moments about c/4."""
+    return Sections([np.asarray(section.coordinates(PANELS_PER_SIDE), dtype=float)], [1.0], [[0.25, 0.0]])
 
 
 @lru_cache(maxsize=8)
 def isolated_polar(section, reynolds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The method on the isolated section at :data:`ISO_ALPHA_DEG`, warm-started upwards:
     ``(alpha_rad, cl, cd, cm about c/4)``, truncated at the first unconverged angle."""
-    contour = _unit_section(section, PANELS_PER_SIDE)
-    sections = Sections([contour], [1.0], [[0.25, 0.0]])
+    sections = _isolated(section)
     rows, previous, before = [], None, None
     for a in np.radians(ISO_ALPHA_DEG):
         sol = _solve_from(sections, a, reynolds, previous, before)
@@ -115,8 +115,7 @@ def pair_runs(section, contours_c, quarter_chords_c, reynolds: float):
     converged angles (per element ``(n, n_elem)``; cm about each element's quarter chord), or
     None if 0 deg does not converge."""
     sections = Sections(contours_c, [1.0] * len(contours_c), quarter_chords_c)
-    iso = Sections([_unit_section(section, PANELS_PER_SIDE)], [1.0], [[0.25, 0.0]])
-    start = _solve_from(iso, math.radians(ISO_ALPHA_DEG[0]), reynolds, None)
+    start = _solve_from(_isolated(section), math.radians(ISO_ALPHA_DEG[0]), reynolds, None)
     zero = None
     if start is not None:  # the isolated section's solution on every element
         sol = newton.newton(Flow(sections, 0.0, reynolds), np.concatenate([start.U] * len(contours_c), axis=1))
@@ -147,7 +146,7 @@ def _row(sol):
 @lru_cache(maxsize=8)
 def _inviscid_moment(section) -> tuple[np.ndarray, np.ndarray]:
     """The isolated section's inviscid cm about c/4 at :data:`ISO_ALPHA_DEG`, and its lift slope."""
-    sections = Sections([_unit_section(section, PANELS_PER_SIDE)], [1.0], [[0.25, 0.0]])
+    sections = _isolated(section)
     a = np.radians(np.concatenate([[0.0], ISO_ALPHA_DEG]))
     cm = np.array([newton.inviscid_forces(sections, x)[2][0] for x in a])
     slope = newton.inviscid_forces(sections, math.radians(1.0))[0][0] / math.radians(1.0)
@@ -194,14 +193,12 @@ def table_increments(tail, alpha_rad, reynolds, alpha_eff_rad, alpha0_rad: float
     contours = [x / c for x in tail.element_coordinates_m(PANELS_PER_SIDE)]
     inc = increments(tail.section, contours, tail.quarter_chord_points_m() / c, alpha_rad)
     reynolds = np.asarray(reynolds, dtype=float)
-    xp = np.log10(inc.reynolds)
-    x = np.clip(np.log10(reynolds), xp[0], xp[-1])
-    hi = np.clip(np.searchsorted(xp, x, side="right"), 1, xp.size - 1) if xp.size > 1 else np.zeros(x.size, int)
-    lo = np.maximum(hi - 1, 0)
-    t = np.where(hi > lo, (x - xp[lo]) / np.where(hi > lo, xp[hi] - xp[lo], 1.0), 0.0)[:, None, None]
+    pos = np.interp(np.log10(reynolds), np.log10(inc.reynolds), np.arange(inc.reynolds.size))  # held beyond
+    lo = np.minimum(pos.astype(int), inc.reynolds.size - 2)
+    t = (pos - lo)[:, None, None]
 
     def on_table(v):
-        return (1.0 - t) * v[lo] + t * v[hi]
+        return (1.0 - t) * v[lo] + t * v[lo + 1]
 
     # one factor for the pair, so that the couple (one element pushed forward, the other back)
     # stays a couple: from the section's stall at the element with the largest effective angle
